@@ -1,0 +1,150 @@
+"""Applied loads (THEORY §3.2, §4.12): spatially fixed and follower, point and distributed.
+
+A fixed load adds a constant vector times its history to the external force. A follower load
+has constant components along the current section axes, n̄ = Λ N̄ (eq. 3.3b), and a load
+stiffness [A.5] (force) or its moment analogue. Point follower loads use the triad of the node
+(of the named beam, or the first beam ending at the point); distributed loads are integrated by
+two-point Gauss with the rotations stored at the Gauss points.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+
+from .mesh import GAUSS_W, GAUSS_XI
+from .model import ModelError
+from .rotations import hat, quat_mul, quat_to_matrix
+
+_GX = GAUSS_XI.copy()  # frozen into the compiled kernels
+_GW = GAUSS_W.copy()
+
+
+@dataclass
+class LoadSet:
+    """Loads of a model on its mesh, as flat arrays; ``history[k]`` scales entry k."""
+
+    histories: list  # callables t -> factor, one per model load
+    fixed: sp.csr_matrix  # (n_loads, n_dofs) fixed load vectors
+    # point follower loads, one row each
+    pf_load: np.ndarray  # (npf,) index of the model load
+    pf_t: np.ndarray  # translation slot
+    pf_r: np.ndarray  # rotation slot
+    pf_q0: np.ndarray  # (npf, 4) reference triad of the node
+    pf_FM: np.ndarray  # (npf, 6) material force and moment components
+    # distributed follower loads, one row per (element, load)
+    df_load: np.ndarray
+    df_elem: np.ndarray
+    df_FM: np.ndarray  # (ndf, 6)
+
+    def factors(self, t):
+        return np.array([h(t) for h in self.histories])
+
+    def fixed_vector(self, t):
+        return self.fixed.T @ self.factors(t)
+
+
+def _ramp(t):
+    return t
+
+
+def _one(_t):
+    return 1.0
+
+
+def build_loads(model, mesh, static):
+    """Gather the model's loads; in a static analysis a load without history follows the
+    load factor (a proportional ramp), otherwise its history is 1 for all t."""
+    rows, cols, vals = [], [], []
+
+    def add_fixed(k, dofs, v):
+        rows.extend([k] * 3)
+        cols.extend(dofs)
+        vals.extend(v)
+
+    hist = []
+    pf, df = [], []
+    for k, ld in enumerate(model.loads):
+        where = f"loads[{k + 1}]"
+        hist.append(model.histories[ld.history] if ld.history else (_ramp if static else _one))
+        F = np.zeros(3) if ld.force is None else ld.force
+        M = np.zeros(3) if ld.moment is None else ld.moment
+        if ld.distributed:
+            q = np.zeros(3) if ld.distributed_force is None else ld.distributed_force
+            mq = np.zeros(3) if ld.distributed_moment is None else ld.distributed_moment
+            elems = mesh.beams[ld.beam].elements
+            if ld.frame == "fixed":
+                # two-point Gauss of a constant load: L_e / 2 to each node
+                for e in elems:
+                    half = 0.5 * mesh.length[e]
+                    for i in range(2):
+                        add_fixed(k, mesh.dofs_t(mesh.conn_t[e, i]), half * q)
+                        add_fixed(k, mesh.dofs_r(mesh.conn_r[e, i]), half * mq)
+            else:
+                df += [(k, e, np.concatenate([q, mq])) for e in elems]
+            continue
+        slot_t = mesh.points[ld.at]
+        rots = mesh.point_rot[ld.at]
+        beam = ld.beam
+        if beam is None:
+            if np.any(M) and len(set(rots.values())) > 1:
+                raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge: name the beam "
+                                                  "whose end takes the moment")
+            beam = next(iter(rots))
+        slot_r = rots[beam]
+        if ld.frame == "fixed":
+            add_fixed(k, mesh.dofs_t(slot_t), F)
+            add_fixed(k, mesh.dofs_r(slot_r), M)
+        else:
+            nodes = mesh.beams[beam]
+            q0 = nodes.q0[0] if nodes.slot_t[0] == slot_t else nodes.q0[-1]
+            pf.append((k, slot_t, slot_r, q0, np.concatenate([F, M])))
+    fixed = sp.csr_matrix((vals, (rows, cols)), shape=(len(hist), mesh.n_dofs))
+    return LoadSet(
+        histories=hist, fixed=fixed,
+        pf_load=np.array([p[0] for p in pf], int), pf_t=np.array([p[1] for p in pf], int),
+        pf_r=np.array([p[2] for p in pf], int), pf_q0=np.array([p[3] for p in pf]).reshape(-1, 4),
+        pf_FM=np.array([p[4] for p in pf]).reshape(-1, 6),
+        df_load=np.array([p[0] for p in df], int), df_elem=np.array([p[1] for p in df], int),
+        df_FM=np.array([p[2] for p in df]).reshape(-1, 6),
+    )
+
+
+@njit(cache=True)
+def point_follower(qR, slot_r, q0, FM, scale, res, tan):
+    """Point follower force/moment at nodes: residual −Λ(F, M), load stiffness
+    +hat(ΛF) in (u, θ) [A.5] and +hat(ΛM) in (θ, θ). res (n, 6); tan (n, 2, 3, 3)."""
+    for k in range(slot_r.shape[0]):
+        Lam = quat_to_matrix(quat_mul(qR[slot_r[k]], q0[k]))
+        f = scale[k] * (Lam @ FM[k, :3])
+        m = scale[k] * (Lam @ FM[k, 3:])
+        res[k, :3] = -f
+        res[k, 3:] = -m
+        tan[k, 0] = hat(f)
+        tan[k, 1] = hat(m)
+
+
+@njit(cache=True)
+def distributed_follower(qG, elem, length, FM, scale, res, tan):
+    """Distributed follower loads by two-point Gauss with the Gauss-point rotations.
+    res (n, 12) in element order; tan (n, 2, 2, 2, 3, 3) = [force|moment][I][J] blocks."""
+    for k in range(elem.shape[0]):
+        e = elem[k]
+        res[k, :] = 0.0
+        tan[k] = 0.0
+        for g in range(2):
+            wl = _GW[g] * length[e] * scale[k]
+            Lam = quat_to_matrix(qG[e, g])
+            f = Lam @ FM[k, :3]
+            m = Lam @ FM[k, 3:]
+            N = np.array([1.0 - _GX[g], _GX[g]])
+            hf = hat(f)
+            hm = hat(m)
+            for i in range(2):
+                res[k, 6 * i:6 * i + 3] -= wl * N[i] * f
+                res[k, 6 * i + 3:6 * i + 6] -= wl * N[i] * m
+                for j in range(2):
+                    tan[k, 0, i, j] += wl * N[i] * N[j] * hf
+                    tan[k, 1, i, j] += wl * N[i] * N[j] * hm
+

@@ -1,0 +1,192 @@
+"""Model → nodes, 2-node elements, reference triads and the DOF map (THEORY §1.1, §4.7, §6).
+
+Every beam node points to a *translation slot* (3 DOFs) and a *rotation slot* (3 DOFs). Beam
+ends that meet at a point share both slots (rigid joint) unless a hinge gives each end its own
+rotation slot. Global DOFs: translation slot s owns 3s..3s+2, rotation slot r owns
+3·n_trans + 3r..3r+2. Everything is a flat NumPy array (structure of arrays).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial.legendre import leggauss
+
+from . import rotations as rot
+from .model import ModelError
+
+GAUSS_XI = 0.5 * (leggauss(2)[0] + 1.0)  # two-point Gauss on [0, 1] (inertia, loads)
+GAUSS_W = 0.5 * leggauss(2)[1]
+AXIS_E3_TOL = 1.0e-6  # rad: a beam this close to e3 takes e1 as its default t1
+
+
+@dataclass
+class BeamNodes:
+    """The nodes of one beam, from → to."""
+
+    name: str
+    slot_t: np.ndarray  # (k,) translation slot of each node
+    slot_r: np.ndarray  # (k,) rotation slot of each node
+    q0: np.ndarray  # (k, 4) reference triad Λ0 of each node (quaternion xyzw)
+    elements: np.ndarray  # (k-1,) indices of its elements
+
+
+@dataclass
+class Mesh:
+    X: np.ndarray  # (n_trans, 3) reference positions of the translation slots
+    n_rot: int
+    beams: dict  # name -> BeamNodes
+    points: dict  # point name -> translation slot
+    point_rot: dict  # point name -> {beam name: rotation slot}
+    # elements
+    conn_t: np.ndarray  # (ne, 2) translation slots
+    conn_r: np.ndarray  # (ne, 2) rotation slots
+    length: np.ndarray  # (ne,) element length Le (chord)
+    q0_mid: np.ndarray  # (ne, 4) reference triad at the stiffness point (midpoint)
+    q0_gauss: np.ndarray  # (ne, 2, 4) reference triads at the two Gauss points
+    gamma0: np.ndarray  # (ne, 3) reference strains Γ0 of the discrete reference state
+    kappa0: np.ndarray  # (ne, 3) reference curvature K0
+    C: np.ndarray  # (ne, 6) diag(GA1, GA2, EA, EI1, EI2, GJ)
+    rhoA: np.ndarray  # (ne,)
+    J: np.ndarray  # (ne, 3) diagonal of the section inertia
+    fixed: np.ndarray  # (n_dofs,) bool: DOF held by a clamp or pin
+
+    @property
+    def n_trans(self):
+        return len(self.X)
+
+    @property
+    def n_dofs(self):
+        return 3 * (self.n_trans + self.n_rot)
+
+    @property
+    def n_elements(self):
+        return len(self.length)
+
+    def dofs_t(self, slot):
+        return 3 * np.asarray(slot)[..., None] + np.arange(3)
+
+    def dofs_r(self, slot):
+        return 3 * (self.n_trans + np.asarray(slot))[..., None] + np.arange(3)
+
+    def element_dofs(self):
+        """(ne, 12) global DOFs in element order (u1, θ1, u2, θ2)."""
+        t, r = self.dofs_t(self.conn_t), self.dofs_r(self.conn_r)
+        return np.concatenate([t[:, 0], r[:, 0], t[:, 1], r[:, 1]], axis=1)
+
+    def lumped_mass(self):
+        """m_I = ∫ A_ρ N_I dS per translation slot (row sums of the consistent mass)."""
+        m = np.zeros(self.n_trans)
+        np.add.at(m, self.conn_t.ravel(), np.repeat(0.5 * self.rhoA * self.length, 2))
+        return m
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def _triad(t3, t1_hint, where):
+    """Reference triad with t3 along the axis and t1 the projection of the hint (§1 of the
+    model format); default hint e3, or e1 for an axis within 1e-6 rad of e3."""
+    if t1_hint is None:
+        t1_hint = np.array([1.0, 0.0, 0.0]) if np.linalg.norm(np.cross(t3, [0, 0, 1.0])) \
+            < AXIS_E3_TOL else np.array([0.0, 0.0, 1.0])
+    t1 = t1_hint - np.dot(t1_hint, t3) * t3
+    if np.linalg.norm(t1) < AXIS_E3_TOL * np.linalg.norm(t1_hint):
+        raise ModelError(f"{where}.t1", "is parallel to the beam axis")
+    t1 = _unit(t1)
+    return rot.matrix_to_quat(np.column_stack([t1, np.cross(t3, t1), t3]))
+
+
+def _beam_geometry(beam, a, c, where):
+    """Node positions and reference triads (k, 3), (k, 4) of one beam."""
+    n = beam.elements
+    s = np.linspace(0.0, 1.0, n + 1)
+    if beam.arc_center is None:
+        X = a + s[:, None] * (c - a)
+        q = _triad(_unit(c - a), beam.t1, where)
+        return X, np.tile(q, (n + 1, 1))
+    # circular arc about the centre; the start triad is carried along the arc
+    ra, rc = a - beam.arc_center, c - beam.arc_center
+    normal = _unit(np.cross(ra, rc))
+    angle = np.arctan2(np.linalg.norm(np.cross(ra, rc)), np.dot(ra, rc))
+    q_start = _triad(_unit(np.cross(normal, ra)), beam.t1, where)
+    X = np.empty((n + 1, 3))
+    q = np.empty((n + 1, 4))
+    for k, sk in enumerate(s):
+        R = rot.expm(sk * angle * normal)
+        X[k] = beam.arc_center + R @ ra
+        q[k] = rot.quat_mul(rot.quat_exp(sk * angle * normal), q_start)
+    X[-1] = c  # exactly on the given end point
+    return X, q
+
+
+def build_mesh(model):
+    """Nodes, elements, reference state and DOF map of a checked model."""
+    joints = {j.at: j.type for j in model.joints}
+    X, point_slot, point_rot = [], {}, {}
+    n_rot = 0
+    beams = {}
+    conn_t, conn_r, qn = [], [], []
+    sec = []
+
+    def end_slots(pname, bname):
+        nonlocal n_rot
+        if pname not in point_slot:
+            point_slot[pname] = len(X)
+            X.append(model.points[pname])
+            point_rot[pname] = {}
+        kind = joints.get(pname, "rigid")
+        rots = point_rot[pname]
+        if kind == "hinge" or not rots:
+            rots[bname] = n_rot
+            n_rot += 1
+        else:
+            rots[bname] = next(iter(rots.values()))
+        return point_slot[pname], rots[bname]
+
+    for i, b in enumerate(model.beams, 1):
+        Xb, qb = _beam_geometry(b, model.points[b.start], model.points[b.end], f"beams[{i}]")
+        k = b.elements + 1
+        st, sr = np.empty(k, int), np.empty(k, int)
+        st[0], sr[0] = end_slots(b.start, b.name)
+        for j in range(1, k - 1):
+            st[j], sr[j] = len(X), n_rot
+            X.append(Xb[j])
+            n_rot += 1
+        st[-1], sr[-1] = end_slots(b.end, b.name)
+        first = len(conn_t)
+        conn_t += [(st[j], st[j + 1]) for j in range(k - 1)]
+        conn_r += [(sr[j], sr[j + 1]) for j in range(k - 1)]
+        qn += [(qb[j], qb[j + 1]) for j in range(k - 1)]
+        sec += [model.sections[b.section]] * (k - 1)
+        beams[b.name] = BeamNodes(b.name, st, sr, qb, np.arange(first, first + k - 1))
+
+    X = np.array(X, dtype=float)
+    conn_t, conn_r, qn = np.array(conn_t), np.array(conn_r), np.array(qn)
+    ne = len(conn_t)
+    dx = X[conn_t[:, 1]] - X[conn_t[:, 0]]
+    length = np.linalg.norm(dx, axis=1)
+    q0_mid, q0_gauss = np.empty((ne, 4)), np.empty((ne, 2, 4))
+    gamma0, kappa0 = np.empty((ne, 3)), np.empty((ne, 3))
+    for e in range(ne):
+        # geodesic interpolation of the nodal reference triads: Λ0(ξ) = Λ0_1 exp[ξ φ0]
+        phi = rot.quat_log(rot.quat_mul(rot.quat_conj(qn[e, 0]), qn[e, 1]))
+        q0_mid[e] = rot.quat_mul(qn[e, 0], rot.quat_exp(0.5 * phi))
+        for g in range(2):
+            q0_gauss[e, g] = rot.quat_mul(qn[e, 0], rot.quat_exp(GAUSS_XI[g] * phi))
+        kappa0[e] = phi / length[e]
+        gamma0[e] = rot.quat_to_matrix(q0_mid[e]).T @ dx[e] / length[e] - np.array([0, 0, 1.0])
+    mesh = Mesh(
+        X=X, n_rot=n_rot, beams=beams, points=point_slot, point_rot=point_rot,
+        conn_t=conn_t, conn_r=conn_r, length=length, q0_mid=q0_mid, q0_gauss=q0_gauss,
+        gamma0=gamma0, kappa0=kappa0,
+        C=np.array([s.C for s in sec]), rhoA=np.array([s.rhoA for s in sec]),
+        J=np.array([s.J for s in sec]), fixed=np.zeros(3 * (len(X) + n_rot), bool),
+    )
+    for pname, kind in joints.items():
+        if kind in ("clamp", "pin"):
+            mesh.fixed[mesh.dofs_t(point_slot[pname])] = True
+        if kind == "clamp":
+            for r in set(point_rot[pname].values()):
+                mesh.fixed[mesh.dofs_r(r)] = True
+    return mesh

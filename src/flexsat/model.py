@@ -1,0 +1,556 @@
+"""The model: a validated, typed description of a flexsat problem (MODEL_FORMAT.md §1).
+
+This is the one place that knows the file format. ``SCHEMA`` declares every key the reader
+accepts, with its type and meaning; the reader, the checks and the generated reference all use
+it. Every error is a :class:`ModelError` naming the file, the key and what is wrong.
+"""
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .section import Section
+
+MAX_ELEMENTS = 1_000_000  # a hostile file must not exhaust memory
+MAX_LIST = 100_000
+
+
+class ModelError(Exception):
+    """Bad input: names the file, the key and what is wrong."""
+
+    def __init__(self, key, message, file=None):
+        self.key, self.message, self.file = key, message, file
+        super().__init__(str(self))
+
+    def __str__(self):
+        where = f"{self.file}: " if self.file else ""
+        return f"{where}{self.key}: {self.message}" if self.key else f"{where}{self.message}"
+
+
+# --------------------------------------------------------------------------- schema
+@dataclass(frozen=True)
+class Key:
+    """One accepted key: its type, whether it is required, its default and what it means."""
+
+    type: str  # str, float, int, vec3, mat3, floats, or choice
+    doc: str
+    required: bool = False
+    default: object = None
+    choices: tuple = ()
+    positive: bool = False  # > 0
+    nonnegative: bool = False  # >= 0
+
+
+_STIFF = "must be positive"
+SCHEMA = {
+    "model": {
+        "name": Key("str", "Name of the model (free text).", required=True),
+        "description": Key("str", "One-line description.", default=""),
+    },
+    "sections.*": {
+        "EA": Key("float", "Axial stiffness.", required=True, positive=True),
+        "GA1": Key("float", "Shear stiffness along t1 (shear correction included).",
+                   required=True, positive=True),
+        "GA2": Key("float", "Shear stiffness along t2.", required=True, positive=True),
+        "EI1": Key("float", "Bending stiffness about t1.", required=True, positive=True),
+        "EI2": Key("float", "Bending stiffness about t2.", required=True, positive=True),
+        "GJ": Key("float", "Torsional stiffness.", required=True, positive=True),
+        "rhoA": Key("float", "Mass per unit length.", required=True, positive=True),
+        "rhoJ1": Key("float", "Mass moment of inertia per unit length about t1.",
+                     default=0.0, nonnegative=True),
+        "rhoJ2": Key("float", "Mass moment of inertia per unit length about t2.",
+                     default=0.0, nonnegative=True),
+        "rhoJ3": Key("float", "Mass moment of inertia per unit length about t3 "
+                     "(default rhoJ1 + rhoJ2).", nonnegative=True),
+    },
+    "points": {"*": Key("vec3", "Named point of the reference configuration.")},
+    "beams[]": {
+        "name": Key("str", "Unique beam name.", required=True),
+        "from": Key("str", "Start point.", required=True),
+        "to": Key("str", "End point.", required=True),
+        "section": Key("str", "Section name.", required=True),
+        "elements": Key("int", "Number of 2-node elements.", required=True, positive=True),
+        "t1": Key("vec3", "Direction of section axis t1 in the reference state (projected "
+                  "normal to the axis; default: global e3, or e1 for a beam along e3)."),
+        "arc_center": Key("vec3", "Centre of the circular arc from `from` to `to` (shorter "
+                          "arc); the beam is then initially curved."),
+    },
+    "joints[]": {
+        "type": Key("choice", "Joint type.", default="rigid",
+                    choices=("rigid", "hinge", "clamp", "pin")),
+        "at": Key("str", "Point of the joint.", required=True),
+    },
+    "masses[]": {
+        "at": Key("str", "Point carrying the mass.", required=True),
+        "mass": Key("float", "Concentrated mass.", default=0.0, nonnegative=True),
+        "inertia": Key("mat3", "Rotary inertia about the point, reference frame."),
+    },
+    "loads[]": {
+        "at": Key("str", "Point of a point load."),
+        "beam": Key("str", "Beam of a distributed load, or the beam end that takes a point "
+                    "load (a moment at a hinge; the triad of a follower load)."),
+        "force": Key("vec3", "Point force."),
+        "moment": Key("vec3", "Point moment."),
+        "distributed_force": Key("vec3", "Force per unit reference length along the beam."),
+        "distributed_moment": Key("vec3", "Moment per unit reference length along the beam."),
+        "frame": Key("choice", "Components: inertial (fixed) or along the current section "
+                     "axes t1, t2, t3 (follower).", default="fixed",
+                     choices=("fixed", "follower")),
+        "history": Key("str", "Name of the load's history (default: 1 for all t; in a static "
+                       "analysis the ramp equal to the load factor)."),
+    },
+    "histories.*": {
+        "t": Key("floats", "Increasing times (load factors in a static analysis).",
+                 required=True),
+        "value": Key("floats", "Values at those times.", required=True),
+    },
+    "initial": {
+        "velocity": Key("vec3", "Uniform initial velocity.", default=(0.0, 0.0, 0.0)),
+        "angular_velocity": Key("vec3", "Initial angular velocity about the centre of mass.",
+                                default=(0.0, 0.0, 0.0)),
+    },
+    "orbit": {
+        "mu": Key("float", "Gravitational parameter of the central body.", required=True,
+                  positive=True),
+        "position": Key("vec3", "Z(0), centre-of-mass position.", required=True),
+        "velocity": Key("vec3", "dZ/dt(0).", required=True),
+        "gravity": Key("choice", "Gravity model.", default="taylor2",
+                       choices=("taylor2", "exact")),
+        "far_field": Key("choice", "Far-field integrator.", default="rk4",
+                         choices=("rk4", "kepler")),
+        "reposition": Key("choice", "Repositioning of the floating frame.", default="auto",
+                          choices=("auto", "never")),
+    },
+    "analysis": {
+        "type": Key("choice", "Analysis type.", required=True, choices=("static", "dynamic")),
+        "frame": Key("choice", "Reference frame (default inertial; floating with [orbit]).",
+                     choices=("inertial", "floating")),
+        "t_end": Key("float", "Final time (dynamic).", positive=True),
+        "dt": Key("float", "Time step (dynamic).", positive=True),
+        "integrator": Key("choice", "Time integrator.", default="newmark",
+                          choices=("newmark",)),
+        "beta": Key("float", "Newmark beta.", default=0.25, positive=True),
+        "gamma": Key("float", "Newmark gamma.", default=0.5, positive=True),
+        "initial_accelerations": Key("choice", "Initial accelerations.",
+                                     default="consistent", choices=("consistent", "zero")),
+        "tolerance": Key("float", "Newton tolerance relative to the first residual of a step.",
+                         default=1.0e-8, positive=True),
+        "max_iterations": Key("int", "Newton iterations per step at most.", default=25,
+                              positive=True),
+        "steps": Key("int", "Load steps (static).", default=10, positive=True),
+        "output_every": Key("int", "Write every n-th step (the last is always written).",
+                            default=1, positive=True),
+    },
+}
+TOP_LEVEL = {"model", "sections", "points", "beams", "joints", "masses", "loads", "histories",
+             "initial", "orbit", "analysis"}
+
+
+# --------------------------------------------------------------------------- model classes
+@dataclass
+class Beam:
+    name: str
+    start: str
+    end: str
+    section: str
+    elements: int
+    t1: np.ndarray | None = None
+    arc_center: np.ndarray | None = None
+
+
+@dataclass
+class Joint:
+    at: str
+    type: str = "rigid"
+
+
+@dataclass
+class Mass:
+    at: str
+    mass: float = 0.0
+    inertia: np.ndarray | None = None
+
+
+@dataclass
+class Load:
+    at: str | None = None
+    beam: str | None = None
+    force: np.ndarray | None = None
+    moment: np.ndarray | None = None
+    distributed_force: np.ndarray | None = None
+    distributed_moment: np.ndarray | None = None
+    frame: str = "fixed"
+    history: str | None = None
+
+    @property
+    def distributed(self):
+        return self.distributed_force is not None or self.distributed_moment is not None
+
+
+@dataclass
+class History:
+    """Piecewise-linear history: value[0] before t[0], value[-1] after t[-1]."""
+
+    t: np.ndarray
+    value: np.ndarray
+
+    def __call__(self, t):
+        return float(np.interp(t, self.t, self.value))
+
+
+@dataclass
+class Analysis:
+    type: str
+    frame: str | None = None
+    t_end: float | None = None
+    dt: float | None = None
+    integrator: str = "newmark"
+    beta: float = 0.25
+    gamma: float = 0.5
+    initial_accelerations: str = "consistent"
+    tolerance: float = 1.0e-8
+    max_iterations: int = 25
+    steps: int = 10
+    output_every: int = 1
+    given: frozenset = frozenset()  # keys the file set explicitly (to refuse unused ones)
+
+
+@dataclass
+class Model:
+    """A complete problem. Build it in Python or read it with :func:`load_model`; call
+    :meth:`check` (done by the reader) before using it."""
+
+    name: str
+    sections: dict
+    points: dict
+    beams: list
+    analysis: Analysis
+    description: str = ""
+    joints: list = field(default_factory=list)
+    masses: list = field(default_factory=list)
+    loads: list = field(default_factory=list)
+    histories: dict = field(default_factory=dict)
+    initial: dict | None = None
+    orbit: dict | None = None
+    source: str | None = None  # the model file's text, stored in results
+    file: str | None = None
+
+    def check(self):
+        """Cross-references and physical plausibility; raises ModelError."""
+        _check_model(self)
+        return self
+
+
+# --------------------------------------------------------------------------- reader
+def load_model(path):
+    """Read, validate and return the model in a TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelError(None, f"cannot read the model file ({exc})", file=str(path)) from None
+    return loads_model(text, file=str(path))
+
+
+def loads_model(text, file="<string>"):
+    """Validate and return the model in a TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(None, f"TOML syntax error: {exc}", file=file) from None
+    try:
+        model = _build(data)
+        model.source, model.file = text, file
+        return model.check()
+    except ModelError as exc:
+        exc.file = file
+        raise
+
+
+def _build(data):
+    for key in data:
+        if key not in TOP_LEVEL:
+            raise ModelError(key, f"unknown table or key (expected one of {_names(TOP_LEVEL)})")
+    for key in ("model", "analysis"):
+        if key not in data:
+            raise ModelError(key, f"missing required table [{key}]")
+    meta = _table(data, "model", "model")
+    sections = {}
+    for name, raw in _named_tables(data, "sections").items():
+        sections[name] = Section(**_table_value(raw, "sections.*", f"sections.{name}"))
+    points = {}
+    raw_points = data.get("points", {})
+    if not isinstance(raw_points, dict):
+        raise ModelError("points", "must be a table of name = [x, y, z]")
+    for name, value in raw_points.items():
+        points[name] = _convert(value, SCHEMA["points"]["*"], f"points.{name}")
+    beams = [_as(Beam, v, "beams[]", f"beams[{i}]", {"from": "start", "to": "end"})
+             for i, v in _array(data, "beams")]
+    joints = [_as(Joint, v, "joints[]", f"joints[{i}]") for i, v in _array(data, "joints")]
+    masses = [_as(Mass, v, "masses[]", f"masses[{i}]") for i, v in _array(data, "masses")]
+    loads = [_as(Load, v, "loads[]", f"loads[{i}]") for i, v in _array(data, "loads")]
+    histories = {name: History(**_table_value(raw, "histories.*", f"histories.{name}"))
+                 for name, raw in _named_tables(data, "histories").items()}
+    initial = _table(data, "initial", "initial") if "initial" in data else None
+    orbit = _table(data, "orbit", "orbit") if "orbit" in data else None
+    analysis = Analysis(**_table(data, "analysis", "analysis"),
+                        given=frozenset(data["analysis"]))
+    return Model(name=meta["name"], description=meta["description"], sections=sections,
+                 points=points, beams=beams, joints=joints, masses=masses, loads=loads,
+                 histories=histories, initial=initial, orbit=orbit, analysis=analysis)
+
+
+def _names(keys):
+    return ", ".join(sorted(keys))
+
+
+def _table(data, name, schema):
+    raw = data[name]
+    if not isinstance(raw, dict):
+        raise ModelError(name, "must be a table")
+    return _table_value(raw, schema, name)
+
+
+def _named_tables(data, name):
+    raw = data.get(name, {})
+    if not isinstance(raw, dict):
+        raise ModelError(name, f"must be a table of named tables ([{name}.NAME])")
+    for key, value in raw.items():
+        if not isinstance(value, dict):
+            raise ModelError(f"{name}.{key}", f"must be a table ([{name}.{key}])")
+    return raw
+
+
+def _array(data, name):
+    raw = data.get(name, [])
+    if not isinstance(raw, list) or not all(isinstance(v, dict) for v in raw):
+        raise ModelError(name, f"must be an array of tables ([[{name}]])")
+    if len(raw) > MAX_LIST:
+        raise ModelError(name, f"more than {MAX_LIST} entries")
+    return [(i + 1, v) for i, v in enumerate(raw)]
+
+
+def _as(cls, raw, schema, where, rename=None):
+    values = _table_value(raw, schema, where)
+    rename = rename or {}
+    return cls(**{rename.get(k, k): v for k, v in values.items()})
+
+
+def _table_value(raw, schema, where):
+    """Type-check one table against SCHEMA[schema]; return {key: converted value}."""
+    spec = SCHEMA[schema]
+    for key in raw:
+        if key not in spec:
+            raise ModelError(f"{where}.{key}",
+                             f"unknown key (accepted here: {_names(spec)})")
+    out = {}
+    for key, k in spec.items():
+        if key in raw:
+            out[key] = _convert(raw[key], k, f"{where}.{key}")
+        elif k.required:
+            raise ModelError(f"{where}.{key}", "missing required key")
+        else:
+            out[key] = np.array(k.default, dtype=float) if k.type == "vec3" and k.default \
+                is not None else k.default
+    return out
+
+
+def _is_number(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _convert(value, k, key):
+    t = k.type
+    if t == "str":
+        if not isinstance(value, str):
+            raise ModelError(key, f"must be a string, got {_tname(value)}")
+        return value
+    if t == "choice":
+        if not isinstance(value, str) or value not in k.choices:
+            raise ModelError(key, f"must be one of {', '.join(repr(c) for c in k.choices)}, "
+                                  f"got {value!r}")
+        return value
+    if t == "int":
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ModelError(key, f"must be an integer, got {_tname(value)}")
+        if k.positive and value <= 0:
+            raise ModelError(key, f"must be positive, got {value}")
+        return value
+    if t == "float":
+        if not _is_number(value):
+            raise ModelError(key, f"must be a number, got {_tname(value)}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ModelError(key, f"must be finite, got {value}")
+        if k.positive and value <= 0:
+            raise ModelError(key, f"must be positive, got {value}")
+        if k.nonnegative and value < 0:
+            raise ModelError(key, f"must be non-negative, got {value}")
+        return value
+    if t == "vec3":
+        return _numbers(value, key, (3,), "a list of 3 numbers")
+    if t == "mat3":
+        return _numbers(value, key, (3, 3), "a 3x3 array of numbers [[..], [..], [..]]")
+    if t == "floats":
+        if isinstance(value, list) and len(value) > MAX_LIST:
+            raise ModelError(key, f"more than {MAX_LIST} entries")
+        return _numbers(value, key, None, "a non-empty list of numbers")
+    raise AssertionError(t)
+
+
+def _numbers(value, key, shape, what):
+    def flat(v):
+        if isinstance(v, list):
+            return [x for e in v for x in flat(e)]
+        if not _is_number(v):
+            raise ModelError(key, f"must be {what}, got an element that is {_tname(v)}")
+        return [v]
+
+    if not isinstance(value, list) or not value:
+        raise ModelError(key, f"must be {what}, got {_tname(value)}")
+    arr_list = flat(value)
+    try:
+        arr = np.array(value, dtype=float)
+    except ValueError:
+        raise ModelError(key, f"must be {what} (ragged array)") from None
+    if (shape is None and arr.ndim != 1) or (shape is not None and arr.shape != shape):
+        raise ModelError(key, f"must be {what}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or len(arr_list) != arr.size:
+        raise ModelError(key, f"must be {what} with finite entries")
+    return arr
+
+
+def _tname(v):
+    return {str: "a string", bool: "a boolean", int: "an integer", float: "a number",
+            list: "a list", dict: "a table"}.get(type(v), type(v).__name__)
+
+
+# --------------------------------------------------------------------------- checks
+DYNAMIC_ONLY = {"t_end", "dt", "integrator", "beta", "gamma", "initial_accelerations"}
+GEOMETRY_TOL = 1.0e-9  # relative: coincident points, zero length, collinear centres
+
+
+def _check_model(m):
+    if not m.beams:
+        raise ModelError("beams", "the model has no beam ([[beams]] is empty)")
+    scale = max([np.linalg.norm(p) for p in m.points.values()] + [1.0])
+    names = set()
+    used = set()
+    for i, b in enumerate(m.beams, 1):
+        where = f"beams[{i}]"
+        if b.name in names:
+            raise ModelError(f"{where}.name", f"duplicate beam name {b.name!r}")
+        names.add(b.name)
+        for key, p in (("from", b.start), ("to", b.end)):
+            if p not in m.points:
+                raise ModelError(f"{where}.{key}", f"no point named {p!r} in [points]")
+            used.add(p)
+        if b.section not in m.sections:
+            raise ModelError(f"{where}.section", f"no section named {b.section!r} in [sections]")
+        if not 0 < b.elements <= MAX_ELEMENTS:
+            raise ModelError(f"{where}.elements", f"must be between 1 and {MAX_ELEMENTS}")
+        a, c = m.points[b.start], m.points[b.end]
+        length = np.linalg.norm(c - a)
+        if length <= GEOMETRY_TOL * scale:
+            raise ModelError(f"{where}", f"zero-length beam: points {b.start!r} and {b.end!r} "
+                                         "coincide")
+        if b.arc_center is not None:
+            ra, rc = a - b.arc_center, c - b.arc_center
+            if np.linalg.norm(np.cross(ra, rc)) <= GEOMETRY_TOL * np.linalg.norm(ra) * \
+                    np.linalg.norm(rc):
+                raise ModelError(f"{where}.arc_center", "the arc centre is collinear with the "
+                                 "beam's ends (no unique arc)")
+            if abs(np.linalg.norm(ra) - np.linalg.norm(rc)) > 1e-6 * np.linalg.norm(ra):
+                raise ModelError(f"{where}.arc_center", "the arc centre is not equidistant from "
+                                 f"the ends ({np.linalg.norm(ra):.9g} vs {np.linalg.norm(rc):.9g})")
+        if b.t1 is not None and np.linalg.norm(b.t1) == 0:
+            raise ModelError(f"{where}.t1", "must be a non-zero vector")
+    total = sum(b.elements for b in m.beams)
+    if total > MAX_ELEMENTS:
+        raise ModelError("beams", f"{total} elements in all, more than {MAX_ELEMENTS}")
+    for name in m.points:
+        if name not in used:
+            raise ModelError(f"points.{name}", "no beam starts or ends at this point")
+    pts = list(m.points.items())
+    coords = np.array([p for _, p in pts])
+    for i in range(len(pts)):
+        d = np.linalg.norm(coords[i + 1:] - coords[i], axis=1)
+        j = np.flatnonzero(d <= GEOMETRY_TOL * scale)
+        if j.size:
+            raise ModelError(f"points.{pts[i + 1 + j[0]][0]}",
+                             f"coincides with point {pts[i][0]!r}")
+    seen = {}
+    for i, j in enumerate(m.joints, 1):
+        if j.at not in m.points:
+            raise ModelError(f"joints[{i}].at", f"no point named {j.at!r} in [points]")
+        if j.at in seen:
+            raise ModelError(f"joints[{i}].at", f"point {j.at!r} already has a joint "
+                             f"(joints[{seen[j.at]}]): conflicting joints")
+        seen[j.at] = i
+    for i, ms in enumerate(m.masses, 1):
+        if ms.at not in m.points:
+            raise ModelError(f"masses[{i}].at", f"no point named {ms.at!r} in [points]")
+        if ms.inertia is not None:
+            sym = 0.5 * (ms.inertia + ms.inertia.T)
+            if not np.allclose(ms.inertia, sym, rtol=1e-12, atol=1e-12 * np.abs(sym).max()) \
+                    or np.linalg.eigvalsh(sym).min() < 0:
+                raise ModelError(f"masses[{i}].inertia",
+                                 "must be symmetric positive semi-definite")
+        if ms.mass == 0 and (ms.inertia is None or not np.any(ms.inertia)):
+            raise ModelError(f"masses[{i}].mass", "must be positive (or give an inertia)")
+    for name, h in m.histories.items():
+        if h.t.shape != h.value.shape:
+            raise ModelError(f"histories.{name}.value",
+                             f"has {h.value.size} entries but t has {h.t.size}")
+        if np.any(np.diff(h.t) <= 0):
+            raise ModelError(f"histories.{name}.t", "times must be strictly increasing")
+    for i, ld in enumerate(m.loads, 1):
+        _check_load(m, ld, f"loads[{i}]")
+    _check_analysis(m)
+
+
+def _check_load(m, ld, where):
+    point = ld.force is not None or ld.moment is not None
+    if point == ld.distributed:
+        raise ModelError(where, "give either force/moment (a point load at `at`) or "
+                                "distributed_force/distributed_moment (along `beam`)")
+    if ld.history is not None and ld.history not in m.histories:
+        raise ModelError(f"{where}.history", f"no history named {ld.history!r} in [histories]")
+    beams = {b.name: b for b in m.beams}
+    if ld.beam is not None and ld.beam not in beams:
+        raise ModelError(f"{where}.beam", f"no beam named {ld.beam!r}")
+    if ld.distributed:
+        if ld.beam is None:
+            raise ModelError(f"{where}.beam", "a distributed load needs the beam it acts on")
+        if ld.at is not None:
+            raise ModelError(f"{where}.at", "a distributed load acts along `beam`, not at a point")
+        return
+    if ld.at is None:
+        raise ModelError(f"{where}.at", "a point load needs the point it acts at")
+    if ld.at not in m.points:
+        raise ModelError(f"{where}.at", f"no point named {ld.at!r} in [points]")
+    if ld.beam is not None and ld.at not in (beams[ld.beam].start, beams[ld.beam].end):
+        raise ModelError(f"{where}.beam", f"beam {ld.beam!r} does not end at point {ld.at!r}")
+
+
+def _check_analysis(m):
+    a = m.analysis
+    if a.type == "dynamic":
+        raise ModelError("analysis.type", "'dynamic' is not supported yet in this version "
+                         "(static analysis only)")
+    if m.orbit is not None:
+        raise ModelError("orbit", "central-body gravity is not supported yet in this version")
+    if m.initial is not None:
+        raise ModelError("initial", "initial motion is not supported in a static analysis")
+    if a.frame == "floating":
+        raise ModelError("analysis.frame", "a static analysis is solved in the inertial frame")
+    for key in sorted(a.given & DYNAMIC_ONLY):
+        raise ModelError(f"analysis.{key}", "is a key of a dynamic analysis; a static analysis "
+                                            "does not use it")
+    supports = [j for j in m.joints if j.type in ("clamp", "pin")]
+    if not supports:
+        raise ModelError("joints", "a static analysis needs supports: add a joint of type "
+                                   "'clamp' or 'pin' (a free structure has no static solution)")

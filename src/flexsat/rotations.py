@@ -1,0 +1,189 @@
+"""Finite rotations on SO(3) (THEORY §1): hat map, exponential, logarithm, tangent map T.
+
+Quaternions are stored **scalar-last**, ``q = (x, y, z, w)``, the order of
+``scipy.spatial.transform.Rotation`` and of the results file. All functions are Numba-compiled
+because they run inside the element and update loops.
+"""
+
+import numpy as np
+from numba import njit
+
+_SERIES_EXP = 1.0e-4  # below: series for sinc(θ/2) (THEORY §1.3)
+_SERIES_T = 0.1  # below: series for c(θ) and d(θ) (THEORY §1.5)
+
+
+@njit(cache=True)
+def hat(v):
+    """Skew matrix with hat(v) @ h = v × h (eq. 2.2)."""
+    m = np.zeros((3, 3))
+    m[0, 1] = -v[2]
+    m[0, 2] = v[1]
+    m[1, 0] = v[2]
+    m[1, 2] = -v[0]
+    m[2, 0] = -v[1]
+    m[2, 1] = v[0]
+    return m
+
+
+@njit(cache=True)
+def axial(m):
+    """Inverse of the hat map (of the skew part of m)."""
+    return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
+
+
+@njit(cache=True)
+def cross(a, b):
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+@njit(cache=True)
+def _sinc_half(t):
+    """s = sin(θ/2)/(θ/2), free of cancellation (THEORY §1.3)."""
+    if t < _SERIES_EXP:
+        t2 = t * t
+        return 1.0 - t2 / 24.0 + t2 * t2 / 1920.0
+    return np.sin(0.5 * t) / (0.5 * t)
+
+
+@njit(cache=True)
+def expm(theta):
+    """Rodrigues formula exp[θ^] (eq. 2.3) in the cancellation-free form of §1.3."""
+    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
+    s = _sinc_half(t)
+    h = hat(theta)
+    return np.eye(3) + s * np.cos(0.5 * t) * h + 0.5 * s * s * (h @ h)
+
+
+@njit(cache=True)
+def quat_exp(theta):
+    """Unit quaternion of exp[θ^]: w = cos(θ/2), xyz = s θ / 2 (THEORY §1.6)."""
+    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
+    s = 0.5 * _sinc_half(t)
+    return np.array([s * theta[0], s * theta[1], s * theta[2], np.cos(0.5 * t)])
+
+
+@njit(cache=True)
+def quat_log(q):
+    """Principal rotation vector of q, |θ| ≤ π, robust near π (THEORY §1.4)."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    sigma = np.sqrt(x * x + y * y + z * z)
+    if sigma < 1.0e-8:
+        f = (2.0 / w) * (1.0 - sigma * sigma / (3.0 * w * w))
+    else:
+        f = 2.0 * np.arctan2(sigma, w) / sigma
+    return np.array([f * x, f * y, f * z])
+
+
+@njit(cache=True)
+def quat_mul(p, q):
+    """Product p∘q with matrix(p∘q) = matrix(p) @ matrix(q)."""
+    px, py, pz, pw = p[0], p[1], p[2], p[3]
+    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
+    return np.array(
+        [
+            pw * qx + qw * px + py * qz - pz * qy,
+            pw * qy + qw * py + pz * qx - px * qz,
+            pw * qz + qw * pz + px * qy - py * qx,
+            pw * qw - px * qx - py * qy - pz * qz,
+        ]
+    )
+
+
+@njit(cache=True)
+def quat_conj(q):
+    return np.array([-q[0], -q[1], -q[2], q[3]])
+
+
+@njit(cache=True)
+def quat_normalize(q):
+    return q / np.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+
+
+@njit(cache=True)
+def quat_to_matrix(q):
+    """Λ(q) = (w² − v·v) 1 + 2 v⊗v + 2 w v^ (THEORY §1.6)."""
+    v = q[:3]
+    w = q[3]
+    m = (w * w - (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)) * np.eye(3) + 2.0 * w * hat(v)
+    for i in range(3):
+        for j in range(3):
+            m[i, j] += 2.0 * v[i] * v[j]
+    return m
+
+
+@njit(cache=True)
+def matrix_to_quat(m):
+    """Shepperd's method: pivot on the largest of tr Λ, Λ11, Λ22, Λ33 (THEORY §1.6)."""
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    k = 0
+    big = tr
+    for i in range(3):
+        if m[i, i] > big:
+            big = m[i, i]
+            k = i + 1
+    q = np.zeros(4)
+    if k == 0:
+        w = 0.5 * np.sqrt(1.0 + tr)
+        q[3] = w
+        q[0] = (m[2, 1] - m[1, 2]) / (4.0 * w)
+        q[1] = (m[0, 2] - m[2, 0]) / (4.0 * w)
+        q[2] = (m[1, 0] - m[0, 1]) / (4.0 * w)
+    else:
+        i = k - 1
+        j = (i + 1) % 3
+        l = (i + 2) % 3
+        qi = 0.5 * np.sqrt(1.0 + 2.0 * m[i, i] - tr)
+        q[i] = qi
+        q[3] = (m[l, j] - m[j, l]) / (4.0 * qi)
+        q[j] = (m[j, i] + m[i, j]) / (4.0 * qi)
+        q[l] = (m[l, i] + m[i, l]) / (4.0 * qi)
+    return quat_normalize(q)
+
+
+@njit(cache=True)
+def tangent(theta):
+    """T(θ) = 1 + b θ^ + c θ^², the spatial differential of exp (THEORY §1.5)."""
+    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
+    s = _sinc_half(t)
+    b = 0.5 * s * s
+    if t < _SERIES_T:
+        t2 = t * t
+        c = 1.0 / 6.0 + t2 * (
+            -1.0 / 120.0 + t2 * (1.0 / 5040.0 + t2 * (-1.0 / 362880.0 + t2 / 39916800.0))
+        )
+    else:
+        c = (t - np.sin(t)) / t**3
+    h = hat(theta)
+    return np.eye(3) + b * h + c * (h @ h)
+
+
+@njit(cache=True)
+def tangent_inv(theta):
+    """T⁻¹(θ) = 1 − ½ θ^ + d θ^² (THEORY §1.5; the seed's 'T' of eq. A.2d)."""
+    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
+    if t < _SERIES_T:
+        t2 = t * t
+        d = 1.0 / 12.0 + t2 * (
+            1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0))
+        )
+    else:
+        cbar = 0.5 * t / np.tan(0.5 * t)
+        d = (1.0 - cbar) / (t * t)
+    h = hat(theta)
+    return np.eye(3) - 0.5 * h + d * (h @ h)
+
+
+@njit(cache=True)
+def rotate_quat(dtheta, q):
+    """Spatial update exp[Δθ^] Λ as a quaternion, renormalized (THEORY §1.6)."""
+    return quat_normalize(quat_mul(quat_exp(dtheta), q))
+
+
+def quats_to_matrices(q):
+    """(n, 4) quaternions to (n, 3, 3) matrices, vectorized (for post-processing)."""
+    q = np.asarray(q, dtype=float)
+    return np.stack([quat_to_matrix(qi) for qi in q.reshape(-1, 4)]).reshape(q.shape[:-1] + (3, 3))
