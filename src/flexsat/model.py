@@ -261,6 +261,9 @@ def loads_model(text, file="<string>"):
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(None, f"TOML syntax error: {exc}", file=file) from None
+    except RecursionError:
+        raise ModelError(None, "TOML syntax error: arrays or inline tables nested too deeply",
+                         file=file) from None
     try:
         model = _build(data)
         model.source, model.file = text, file
@@ -382,7 +385,11 @@ def _convert(value, k, key):
     if t == "float":
         if not _is_number(value):
             raise ModelError(key, f"must be a number, got {_tname(value)}")
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            raise ModelError(key, "must be finite, got an integer too large for a float") \
+                from None
         if not math.isfinite(value):
             raise ModelError(key, f"must be finite, got {value}")
         if k.positive and value <= 0:
@@ -402,16 +409,25 @@ def _convert(value, k, key):
 
 
 def _numbers(value, key, shape, what):
-    def flat(v):
+    depth = 1 if shape is None else len(shape)  # lists nested at most this deep
+
+    def flat(v, level):
         if isinstance(v, list):
-            return [x for e in v for x in flat(e)]
+            if level >= depth:
+                raise ModelError(key, f"must be {what}, got lists nested too deeply")
+            return [x for e in v for x in flat(e, level + 1)]
         if not _is_number(v):
             raise ModelError(key, f"must be {what}, got an element that is {_tname(v)}")
+        try:
+            float(v)
+        except OverflowError:
+            raise ModelError(key, f"must be {what} with finite entries (an integer too large "
+                                  "for a float)") from None
         return [v]
 
     if not isinstance(value, list) or not value:
         raise ModelError(key, f"must be {what}, got {_tname(value)}")
-    arr_list = flat(value)
+    arr_list = flat(value, 0)
     try:
         arr = np.array(value, dtype=float)
     except ValueError:

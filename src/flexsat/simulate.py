@@ -109,6 +109,16 @@ class System:
         force_scale = max(np.linalg.norm(r_int), np.linalg.norm(f_ext), np.linalg.norm(r))
         return r, values, force_scale
 
+    STATE = ("d", "qR", "qP", "KP", "qG")
+
+    def snapshot(self):
+        """A copy of the configuration (to restore after a trial)."""
+        return {k: getattr(self, k).copy() for k in self.STATE}
+
+    def restore(self, snap):
+        for k in self.STATE:
+            getattr(self, k)[...] = snap[k]
+
     def update(self, delta):
         """Apply a full-length increment (THEORY §4.5) to the configuration."""
         update_configuration(delta, self.mesh.n_trans, self.d, self.qR, self.qP, self.KP,

@@ -1,0 +1,105 @@
+"""Shared tools of the verification tests."""
+
+import numpy as np
+
+from flexsat import loads_model
+from flexsat.simulate import System
+
+
+def section(name="s", EA=1e4, GA=1e4, EI=1e2, GJ=1e2, rhoA=1.0, rhoJ=0.01):
+    return f"""
+[sections.{name}]
+EA = {EA}
+GA1 = {GA}
+GA2 = {GA}
+EI1 = {EI}
+EI2 = {EI}
+GJ = {GJ}
+rhoA = {rhoA}
+rhoJ1 = {rhoJ}
+rhoJ2 = {rhoJ}
+"""
+
+
+def cantilever(length=10.0, elements=8, tip="", sec=None, axis=(1.0, 0.0, 0.0), t1=None,
+               steps=10, tolerance=1e-12, extra=""):
+    """A clamped straight cantilever from the origin along `axis`, with a tip load."""
+    end = length * np.asarray(axis, float) / np.linalg.norm(axis)
+    t1_line = f"t1 = {list(map(float, t1))}" if t1 is not None else ""
+    return f"""
+[model]
+name = "cantilever"
+{sec or section()}
+[points]
+root = [0.0, 0.0, 0.0]
+tip = {list(map(float, end))}
+
+[[beams]]
+name = "beam"
+from = "root"
+to = "tip"
+section = "s"
+elements = {elements}
+{t1_line}
+
+[[joints]]
+type = "clamp"
+at = "root"
+
+[[loads]]
+at = "tip"
+{tip}
+{extra}
+[analysis]
+type = "static"
+steps = {steps}
+tolerance = {tolerance}
+max_iterations = 40
+"""
+
+
+def system(text):
+    return System(loads_model(text))
+
+
+def randomize(sys, rng, translation=0.3, rotation=0.5, times=3):
+    """Drive the configuration to a random deformed state through the Newton update."""
+    for _ in range(times):
+        delta = np.zeros(sys.mesh.n_dofs)
+        nt = sys.mesh.n_trans
+        delta[:3 * nt] = translation * rng.normal(size=3 * nt)
+        delta[3 * nt:] = rotation * rng.normal(size=3 * sys.mesh.n_rot)
+        delta[sys.mesh.fixed] = 0.0
+        sys.update(delta)
+
+
+def fd_tangent(sys, t, residual=None, eps=1e-6, also=()):
+    """Central differences of the residual on the free DOFs, with additive translation and
+    multiplicative (spatial) rotation perturbations, through the configuration update.
+    Systems in `also` (same mesh) are perturbed identically, for residuals that combine them."""
+    residual = residual or (lambda: sys.assemble(t)[0])
+    systems = (sys, *also)
+    free = sys.assembler.free
+    base = [s.snapshot() for s in systems]
+    K = np.zeros((len(free), len(free)))
+    for j, dof in enumerate(free):
+        cols = []
+        for sign in (1.0, -1.0):
+            delta = np.zeros(sys.mesh.n_dofs)
+            delta[dof] = sign * eps
+            for s, b in zip(systems, base):
+                s.update(delta)
+            cols.append(residual()[free])
+            for s, b in zip(systems, base):
+                s.restore(b)
+        K[:, j] = (cols[0] - cols[1]) / (2 * eps)
+    return K
+
+
+def tangent(sys, t):
+    _, values, _ = sys.assemble(t)
+    return sys.assembler.matrix(values).toarray()
+
+
+def rel_err(A, B):
+    return np.linalg.norm(A - B) / np.linalg.norm(B)

@@ -1,0 +1,605 @@
+"""Malformed model files (MODEL_FORMAT.md §1, §2): every one is refused with exit code 2 and
+exactly one line ``error: FILE: KEY: message``, never a traceback.
+
+Each case is a small change to BASE, a valid clamped cantilever. Most cases call
+``flexsat.cli.main`` in-process (fast); a few run ``python -m flexsat`` in a subprocess to prove
+the exit code and the absence of tracebacks end to end. Hypothesis fuzzes the reader
+(``loads_model``) with random documents and with mutations of BASE: it must return a model or
+raise ModelError, nothing else.
+"""
+
+import math
+import re
+import subprocess
+import sys
+import warnings
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import flexsat
+from flexsat.cli import main
+from flexsat.model import SCHEMA, TOP_LEVEL
+
+BASE = """\
+[model]
+name = "cantilever"
+description = "straight clamped cantilever"
+
+[sections.steel]
+EA = 1.0e4
+GA1 = 1.0e4
+GA2 = 1.0e4
+EI1 = 100.0
+EI2 = 100.0
+GJ = 100.0
+rhoA = 1.0
+
+[points]
+root = [0.0, 0.0, 0.0]
+tip = [10.0, 0.0, 0.0]
+
+[[beams]]
+name = "arm"
+from = "root"
+to = "tip"
+section = "steel"
+elements = 4
+
+[[joints]]
+type = "clamp"
+at = "root"
+
+[[loads]]
+at = "tip"
+force = [0.0, 0.0, 1.0]
+history = "ramp"
+
+[histories.ramp]
+t = [0.0, 1.0]
+value = [0.0, 1.0]
+
+[analysis]
+type = "static"
+steps = 2
+"""
+
+# A second beam on from the tip, for the cases that need two beams.
+SECOND_BEAM = """
+[[beams]]
+name = "arm2"
+from = "tip"
+to = "far"
+section = "steel"
+elements = 2
+"""
+
+
+# --------------------------------------------------------------------------- transformations
+def sub(*pairs):
+    """Replace each `old` (which must occur in the text) by `new`, first occurrence only."""
+    def apply(text):
+        for old, new in zip(pairs[::2], pairs[1::2]):
+            assert old in text, f"bad test case: {old!r} is not in the model"
+            text = text.replace(old, new, 1)
+        return text
+    return apply
+
+
+def append(extra):
+    return lambda text: text + extra
+
+
+def two_beams(*pairs):
+    """BASE with a point `far` and a second beam tip -> far, then `pairs` substituted."""
+    more = sub('tip = [10.0, 0.0, 0.0]\n', 'tip = [10.0, 0.0, 0.0]\nfar = [20.0, 0.0, 0.0]\n')
+    return lambda text: sub(*pairs)(more(text) + SECOND_BEAM) if pairs else \
+        more(text) + SECOND_BEAM
+
+
+def line_of(text, needle):
+    return text[:text.index(needle)].count("\n") + 1
+
+
+SYNTAX_ERROR = sub("EA = 1.0e4", "EA = 1.0e4 2.0")
+SYNTAX_LINE = line_of(BASE, "EA = 1.0e4")
+BIG = "1" + "0" * 400  # an integer literal that no float can hold
+
+# (id, transformation of BASE or the file's text / bytes, key the message must name,
+#  optional further substring of the message)
+CASES = [
+    # ---- unknown keys (a typo must never be silently ignored)
+    ("unknown-top-level-table", append("\n[extra]\nx = 1\n"), "extra", "unknown"),
+    ("unknown-top-level-key", lambda t: "colour = 1\n" + t, "colour", "unknown"),
+    ("unknown-model-key", sub('name = "cantilever"', 'name = "c"\ntitle = "x"'),
+     "model.title", "unknown"),
+    ("unknown-section-key", sub("GJ = 100.0", "GJ = 100.0\nEJ = 5.0"),
+     "sections.steel.EJ", "unknown"),
+    ("unknown-beam-key", sub("elements = 4", "elemnts = 4"), "beams[1].elemnts", "unknown"),
+    ("unknown-second-beam-key", two_beams("elements = 2", "elements = 2\ncolor = 'red'"),
+     "beams[2].color", "unknown"),
+    ("unknown-joint-key", sub('type = "clamp"', 'kind = "clamp"'), "joints[1].kind", "unknown"),
+    ("unknown-load-key", sub("force = [", "forces = ["), "loads[1].forces", "unknown"),
+    ("unknown-history-key", sub("value = [", "values = ["), "histories.ramp.values", "unknown"),
+    ("unknown-analysis-key", sub("steps = 2", "step = 2"), "analysis.step", "unknown"),
+    # ---- wrong types
+    ("string-for-number", sub("EA = 1.0e4", 'EA = "1.0e4"'), "sections.steel.EA", "number"),
+    ("boolean-for-number", sub("EI1 = 100.0", "EI1 = true"), "sections.steel.EI1", "number"),
+    ("table-for-number", sub("GJ = 100.0", "GJ = {value = 100.0}"), "sections.steel.GJ",
+     "number"),
+    ("integer-too-big-for-float", sub("EA = 1.0e4", f"EA = {BIG}"), "sections.steel.EA", ""),
+    ("vector-of-2", sub("tip = [10.0, 0.0, 0.0]", "tip = [10.0, 0.0]"), "points.tip", "3"),
+    ("vector-of-4", sub("force = [0.0, 0.0, 1.0]", "force = [0.0, 0.0, 1.0, 0.0]"),
+     "loads[1].force", "3"),
+    ("vector-is-string", sub("force = [0.0, 0.0, 1.0]", 'force = "up"'), "loads[1].force", ""),
+    ("vector-with-string", sub("force = [0.0, 0.0, 1.0]", 'force = [0.0, "a", 1.0]'),
+     "loads[1].force", "string"),
+    ("vector-nested", sub("force = [0.0, 0.0, 1.0]", "force = [[0.0], [0.0], [1.0]]"),
+     "loads[1].force", ""),
+    ("vector-empty", sub("force = [0.0, 0.0, 1.0]", "force = []"), "loads[1].force", ""),
+    ("vector-integer-too-big", sub("tip = [10.0, 0.0, 0.0]", f"tip = [{BIG}, 0.0, 0.0]"),
+     "points.tip", ""),
+    ("point-is-table", sub("tip = [10.0, 0.0, 0.0]", "tip = {x = 10.0}"), "points.tip", ""),
+    ("float-for-elements", sub("elements = 4", "elements = 4.0"), "beams[1].elements",
+     "integer"),
+    ("string-for-steps", sub("steps = 2", 'steps = "2"'), "analysis.steps", "integer"),
+    ("number-for-beam-name", sub('name = "arm"', "name = 5"), "beams[1].name", "string"),
+    ("number-for-model-name", sub('name = "cantilever"', "name = 5"), "model.name", "string"),
+    ("number-for-section-ref", sub('section = "steel"', "section = 1"), "beams[1].section",
+     "string"),
+    ("number-for-analysis-type", sub('type = "static"', "type = 1"), "analysis.type", ""),
+    ("history-t-scalar", sub("t = [0.0, 1.0]", "t = 1.0"), "histories.ramp.t", ""),
+    ("history-t-empty", sub("t = [0.0, 1.0]", "t = []"), "histories.ramp.t", ""),
+    ("history-t-2d", sub("t = [0.0, 1.0]", "t = [[0.0, 1.0]]"), "histories.ramp.t", ""),
+    ("history-not-a-table",
+     sub("[histories.ramp]\nt = [0.0, 1.0]\nvalue = [0.0, 1.0]", "[histories]\nramp = 1.0"),
+     "histories.ramp", "table"),
+    ("sections-array", sub("[sections.steel]", "[[sections]]"), "sections", "table"),
+    ("points-array", sub("[points]", "[[points]]"), "points", "table"),
+    ("beams-table", sub("[[beams]]", "[beams]"), "beams", "array"),
+    ("model-not-table",
+     sub('[model]\nname = "cantilever"\ndescription = "straight clamped cantilever"\n',
+         'model = "cantilever"\n'), "model", "table"),
+    # ---- dangling references
+    ("missing-section", sub('section = "steel"', 'section = "alu"'), "beams[1].section",
+     "alu"),
+    ("missing-point-beam-from", sub('from = "root"', 'from = "base"'), "beams[1].from", "base"),
+    ("missing-point-beam-to", sub('to = "tip"', 'to = "end"'), "beams[1].to", "end"),
+    ("missing-point-load-at", sub('at = "tip"', 'at = "end"'), "loads[1].at", "end"),
+    ("missing-point-joint-at", sub('at = "root"', 'at = "base"'), "joints[1].at", "base"),
+    ("missing-point-mass-at", append('\n[[masses]]\nat = "nowhere"\nmass = 1.0\n'),
+     "masses[1].at", "nowhere"),
+    ("missing-history", sub('history = "ramp"', 'history = "burn"'), "loads[1].history",
+     "burn"),
+    ("missing-load-beam", sub('at = "tip"', 'at = "tip"\nbeam = "nope"'), "loads[1].beam",
+     "nope"),
+    ("load-beam-not-at-point", two_beams('at = "tip"', 'at = "root"\nbeam = "arm2"'),
+     "loads[1].beam", "does not end"),
+    # ---- geometry
+    ("zero-length-beam-coincident-points", sub("tip = [10.0, 0.0, 0.0]", "tip = [0.0, 0.0, 0.0]"),
+     "beams[1]", "zero-length"),
+    ("zero-length-beam-from-equals-to", sub('to = "tip"', 'to = "root"'), "beams[1]",
+     "zero-length"),
+    ("arc-centre-collinear-between", sub("elements = 4", "elements = 4\narc_center = [5.0, 0, 0]"),
+     "beams[1].arc_center", "collinear"),
+    ("arc-centre-collinear-outside",
+     sub("elements = 4", "elements = 4\narc_center = [20.0, 0, 0]"), "beams[1].arc_center",
+     "collinear"),
+    ("arc-centre-at-end", sub("elements = 4", "elements = 4\narc_center = [0.0, 0, 0]"),
+     "beams[1].arc_center", ""),
+    ("arc-centre-not-equidistant",
+     sub("elements = 4", "elements = 4\narc_center = [1.0, 5.0, 0]"), "beams[1].arc_center",
+     "equidistant"),
+    ("t1-parallel-to-axis", sub("elements = 4", "elements = 4\nt1 = [2.0, 0.0, 0.0]"),
+     "beams[1].t1", "parallel"),
+    ("t1-zero", sub("elements = 4", "elements = 4\nt1 = [0.0, 0.0, 0.0]"), "beams[1].t1", ""),
+    ("point-used-by-no-beam", sub("[points]", "[points]\nspare = [5.0, 5.0, 0.0]"),
+     "points.spare", "no beam"),
+    ("two-coincident-points",
+     lambda t: sub("tip = [10.0, 0.0, 0.0]",
+                   "tip = [10.0, 0.0, 0.0]\ntip2 = [10.0, 0.0, 0.0]\nfar = [20.0, 0.0, 0.0]")(t)
+     + SECOND_BEAM.replace('from = "tip"', 'from = "tip2"'), "points.tip2", "coincides"),
+    # ---- sections
+    ("stiffness-zero-EA", sub("EA = 1.0e4", "EA = 0.0"), "sections.steel.EA", "positive"),
+    ("stiffness-negative-EI1", sub("EI1 = 100.0", "EI1 = -1"), "sections.steel.EI1",
+     "positive"),
+    ("mass-zero-rhoA", sub("rhoA = 1.0", "rhoA = 0"), "sections.steel.rhoA", "positive"),
+    ("negative-rhoJ1", sub("rhoA = 1.0", "rhoA = 1.0\nrhoJ1 = -0.5"), "sections.steel.rhoJ1",
+     "non-negative"),
+    ("section-missing-GA2", sub("GA2 = 1.0e4\n", ""), "sections.steel.GA2", "missing"),
+    # ---- NaN and inf (TOML nan, inf)
+    ("nan-stiffness", sub("EA = 1.0e4", "EA = nan"), "sections.steel.EA", "finite"),
+    ("inf-stiffness", sub("EI2 = 100.0", "EI2 = inf"), "sections.steel.EI2", "finite"),
+    ("nan-point", sub("tip = [10.0, 0.0, 0.0]", "tip = [nan, 0.0, 0.0]"), "points.tip",
+     "finite"),
+    ("inf-force", sub("force = [0.0, 0.0, 1.0]", "force = [0.0, 0.0, -inf]"), "loads[1].force",
+     "finite"),
+    ("nan-history-value", sub("value = [0.0, 1.0]", "value = [0.0, nan]"),
+     "histories.ramp.value", "finite"),
+    ("nan-tolerance", sub("steps = 2", "steps = 2\ntolerance = nan"), "analysis.tolerance",
+     "finite"),
+    ("nan-elements", sub("elements = 4", "elements = nan"), "beams[1].elements", "integer"),
+    # ---- model, analysis
+    ("missing-model", sub('[model]\nname = "cantilever"\n'
+                          'description = "straight clamped cantilever"\n', ""),
+     "model", "missing"),
+    ("missing-model-name", sub('name = "cantilever"\n', ""), "model.name", "missing"),
+    ("missing-analysis", sub('[analysis]\ntype = "static"\nsteps = 2\n', ""), "analysis",
+     "missing"),
+    ("missing-analysis-type", sub('type = "static"\n', ""), "analysis.type", "missing"),
+    ("unknown-analysis-type", sub('type = "static"', 'type = "modal"'), "analysis.type",
+     "modal"),
+    ("dynamic-not-supported", sub('type = "static"\nsteps = 2', 'type = "dynamic"\nt_end = 1.0\n'
+                                  'dt = 0.1'), "analysis.type", "not supported"),
+    ("orbit-not-supported",
+     append("\n[orbit]\nmu = 1.0\nposition = [1.0, 0, 0]\nvelocity = [0, 1.0, 0]\n"),
+     "orbit", "not supported"),
+    ("initial-not-supported", append("\n[initial]\nvelocity = [1.0, 0, 0]\n"), "initial",
+     "not supported"),
+    ("floating-frame-static", sub("steps = 2", 'steps = 2\nframe = "floating"'),
+     "analysis.frame", "inertial"),
+    ("dynamic-key-dt-in-static", sub("steps = 2", "steps = 2\ndt = 0.1"), "analysis.dt",
+     "dynamic"),
+    ("dynamic-key-beta-in-static", sub("steps = 2", "steps = 2\nbeta = 0.25"), "analysis.beta",
+     "dynamic"),
+    ("negative-steps", sub("steps = 2", "steps = -1"), "analysis.steps", "positive"),
+    ("zero-steps", sub("steps = 2", "steps = 0"), "analysis.steps", "positive"),
+    ("zero-tolerance", sub("steps = 2", "steps = 2\ntolerance = 0.0"), "analysis.tolerance",
+     "positive"),
+    ("zero-max-iterations", sub("steps = 2", "steps = 2\nmax_iterations = 0"),
+     "analysis.max_iterations", "positive"),
+    ("zero-output-every", sub("steps = 2", "steps = 2\noutput_every = 0"),
+     "analysis.output_every", "positive"),
+    # ---- beams
+    ("no-beams", sub('[[beams]]\nname = "arm"\nfrom = "root"\nto = "tip"\nsection = "steel"\n'
+                     'elements = 4\n', ""), "beams", "no beam"),
+    ("zero-elements", sub("elements = 4", "elements = 0"), "beams[1].elements", "positive"),
+    ("negative-elements", sub("elements = 4", "elements = -3"), "beams[1].elements",
+     "positive"),
+    ("too-many-elements", sub("elements = 4", "elements = 2_000_000"), "beams[1].elements",
+     "between"),
+    ("missing-beam-section", sub('section = "steel"\n', ""), "beams[1].section", "missing"),
+    ("duplicate-beam-name", two_beams('name = "arm2"', 'name = "arm"'), "beams[2].name",
+     "duplicate"),
+    # ---- joints
+    ("unknown-joint-type", sub('type = "clamp"', 'type = "weld"'), "joints[1].type", "weld"),
+    ("joint-without-at", sub('type = "clamp"\nat = "root"', 'type = "clamp"'), "joints[1].at",
+     "missing"),
+    ("conflicting-joints", append('\n[[joints]]\ntype = "pin"\nat = "root"\n'), "joints[2].at",
+     "conflicting"),
+    ("static-without-supports", sub('type = "clamp"', 'type = "hinge"'), "joints", "clamp"),
+    ("static-without-joints", sub('[[joints]]\ntype = "clamp"\nat = "root"\n', ""), "joints",
+     "clamp"),
+    # ---- loads
+    ("load-force-and-distributed",
+     sub("force = [0.0, 0.0, 1.0]", "force = [0.0, 0.0, 1.0]\ndistributed_force = [0, 1.0, 0]"),
+     "loads[1]", "either"),
+    ("load-without-force", sub("force = [0.0, 0.0, 1.0]\n", ""), "loads[1]", "either"),
+    ("distributed-without-beam",
+     sub('at = "tip"\nforce = [0.0, 0.0, 1.0]', "distributed_force = [0.0, 0.0, 1.0]"),
+     "loads[1].beam", "beam"),
+    ("distributed-with-at",
+     sub('at = "tip"\nforce = [0.0, 0.0, 1.0]',
+         'at = "tip"\nbeam = "arm"\ndistributed_force = [0.0, 0.0, 1.0]'),
+     "loads[1].at", "distributed"),
+    ("point-load-without-at", sub('at = "tip"\nforce', "force"), "loads[1].at", "point"),
+    ("unknown-load-frame", sub('history = "ramp"', 'history = "ramp"\nframe = "body"'),
+     "loads[1].frame", "body"),
+    ("moment-at-hinge-without-beam",
+     two_beams('type = "clamp"\nat = "root"',
+               'type = "clamp"\nat = "root"\n\n[[joints]]\ntype = "hinge"\nat = "tip"',
+               "force = [0.0, 0.0, 1.0]", "moment = [0.0, 0.0, 1.0]"),
+     "loads[1].beam", "hinge"),
+    # ---- histories
+    ("history-not-increasing", sub("t = [0.0, 1.0]", "t = [1.0, 0.0]"), "histories.ramp.t",
+     "increasing"),
+    ("history-repeated-time", sub("t = [0.0, 1.0]", "t = [0.0, 0.5, 0.5]",
+                                  "value = [0.0, 1.0]", "value = [0.0, 1.0, 1.0]"),
+     "histories.ramp.t", "increasing"),
+    ("history-lengths-differ", sub("value = [0.0, 1.0]", "value = [0.0, 1.0, 2.0]"),
+     "histories.ramp.value", "entries"),
+    ("history-missing-value", sub("value = [0.0, 1.0]\n", ""), "histories.ramp.value",
+     "missing"),
+    # ---- masses
+    ("mass-zero", append('\n[[masses]]\nat = "tip"\nmass = 0.0\n'), "masses[1].mass",
+     "positive"),
+    ("mass-negative", append('\n[[masses]]\nat = "tip"\nmass = -1.0\n'), "masses[1].mass",
+     "non-negative"),
+    ("inertia-not-symmetric",
+     append('\n[[masses]]\nat = "tip"\nmass = 1.0\ninertia = [[1, 2, 0], [0, 1, 0], [0, 0, 1]]\n'),
+     "masses[1].inertia", "symmetric"),
+    ("inertia-indefinite",
+     append('\n[[masses]]\nat = "tip"\nmass = 1.0\ninertia = [[1, 0, 0], [0, -1, 0], [0, 0, 1]]\n'),
+     "masses[1].inertia", "positive"),
+    ("inertia-ragged",
+     append('\n[[masses]]\nat = "tip"\nmass = 1.0\ninertia = [[1, 0, 0], [0, 1], [0, 0, 1]]\n'),
+     "masses[1].inertia", ""),
+    # ---- the file itself
+    ("toml-syntax-error", SYNTAX_ERROR, f"line {SYNTAX_LINE}", "TOML"),
+    ("toml-unterminated-string", sub('name = "cantilever"', 'name = "cantilever'), "line 2",
+     "TOML"),
+    ("toml-duplicate-key", sub("GJ = 100.0", "GJ = 100.0\nGJ = 50.0"), "line", "TOML"),
+    ("toml-duplicate-table", append('\n[analysis]\ntype = "static"\n'), "line", "TOML"),
+    ("toml-deeply-nested", sub("force = [0.0, 0.0, 1.0]", "force = " + "[" * 5000 + "]" * 5000),
+     "", "TOML"),
+    ("empty-file", lambda t: "", "model", "missing"),
+    ("non-utf8-file", lambda t: t.encode().replace(b"straight", b"str\xffight"), "", "UTF-8"),
+]
+
+
+def _case_params():
+    return [pytest.param(t, key, msg, id=cid) for cid, t, key, msg in CASES]
+
+
+def write_case(tmp_path, transform):
+    text = transform(BASE)
+    path = tmp_path / "model.toml"
+    if isinstance(text, bytes):
+        path.write_bytes(text)
+    else:
+        path.write_text(text, encoding="utf-8")
+    return path
+
+
+def check_message(err, out, path, key, msg):
+    """stderr is exactly one non-empty line naming the file, the key and what is wrong."""
+    assert "Traceback" not in out and "Traceback" not in err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].strip(), f"expected one line on stderr, got {err!r}"
+    line = lines[0]
+    assert line.startswith(f"error: {path}: "), line
+    assert key in line, f"the message does not name {key!r}: {line}"
+    assert msg.lower() in line.lower(), f"the message does not say {msg!r}: {line}"
+    return line
+
+
+def run_main(argv, capsys):
+    """flexsat.cli.main in-process: (exit code, stdout, stderr); no warnings allowed (they
+    would be extra lines on stderr)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        rc = main(argv)
+    out, err = capsys.readouterr()
+    assert not caught, f"warnings: {[str(w.message) for w in caught]}"
+    return rc, out, err
+
+
+def test_base_model_is_valid(tmp_path, capsys):
+    path = write_case(tmp_path, lambda t: t)
+    rc, out, err = run_main(["check", str(path)], capsys)
+    assert rc == 0, err
+    assert err == "" and "cantilever" in out
+    for cid, t, _, _ in CASES:  # every case really changes the model
+        assert t(BASE) != BASE, cid
+
+
+def test_case_ids_unique():
+    ids = [c[0] for c in CASES]
+    assert len(ids) == len(set(ids)) and len(CASES) >= 50
+
+
+@pytest.mark.parametrize("transform, key, msg", _case_params())
+def test_check_refuses(tmp_path, capsys, transform, key, msg):
+    path = write_case(tmp_path, transform)
+    rc, out, err = run_main(["check", str(path)], capsys)
+    check_message(err, out, path, key, msg)
+    assert rc == 2
+    assert out == ""
+
+
+RUN_CASES = ["zero-length-beam-from-equals-to", "t1-parallel-to-axis",
+             "moment-at-hinge-without-beam", "unknown-analysis-key", "missing-history",
+             "static-without-supports", "toml-syntax-error"]
+
+
+@pytest.mark.parametrize("cid", RUN_CASES)
+def test_run_refuses_without_output(tmp_path, capsys, cid):
+    _, transform, key, msg = next(c for c in CASES if c[0] == cid)
+    path = write_case(tmp_path, transform)
+    results = tmp_path / "out.h5"
+    rc, out, err = run_main(["run", str(path), "-o", str(results), "--quiet"], capsys)
+    check_message(err, out, path, key, msg)
+    assert rc == 2
+    assert not results.exists(), "bad input must be reported before any output"
+
+
+def test_missing_file(tmp_path, capsys):
+    path = tmp_path / "nope.toml"
+    rc, out, err = run_main(["check", str(path)], capsys)
+    check_message(err, out, path, "", "cannot read")
+    assert rc == 2
+
+
+def test_directory_instead_of_file(tmp_path, capsys):
+    rc, out, err = run_main(["check", str(tmp_path)], capsys)
+    check_message(err, out, tmp_path, "", "cannot read")
+    assert rc == 2
+
+
+def test_unwritable_output(tmp_path, capsys):
+    path = write_case(tmp_path, lambda t: t)
+    results = tmp_path / "no" / "such" / "dir" / "out.h5"
+    rc, out, err = run_main(["run", str(path), "-o", str(results), "--quiet"], capsys)
+    check_message(err, out, path, "-o", "cannot write")
+    assert rc == 2
+
+
+# --------------------------------------------------------------------------- end to end
+SUBPROCESS_CASES = [("check", "toml-syntax-error"), ("check", "unknown-beam-key"),
+                    ("check", "non-utf8-file"), ("check", "t1-parallel-to-axis"),
+                    ("run", "moment-at-hinge-without-beam"), ("run", "integer-too-big-for-float"),
+                    ("check", "toml-deeply-nested"), ("check", None)]
+
+
+def test_subprocess_end_to_end(tmp_path):
+    """`python -m flexsat` in real processes (started together, to keep this fast)."""
+    procs = []
+    for k, (command, cid) in enumerate(SUBPROCESS_CASES):
+        folder = tmp_path / f"case{k}"
+        folder.mkdir()
+        if cid is None:  # a file that does not exist
+            path, key, msg = folder / "missing.toml", "", "cannot read"
+        else:
+            _, transform, key, msg = next(c for c in CASES if c[0] == cid)
+            path = write_case(folder, transform)
+        argv = [sys.executable, "-m", "flexsat", command, str(path)]
+        if command == "run":
+            argv += ["-o", str(folder / "out.h5")]
+        procs.append((cid, path, key, msg, folder, subprocess.Popen(
+            argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+    for cid, path, key, msg, folder, proc in procs:
+        out, err = proc.communicate(timeout=120)
+        check_message(err, out, path, key, msg)
+        assert proc.returncode == 2, (cid, proc.returncode, err)
+        assert not (folder / "out.h5").exists()
+
+
+# --------------------------------------------------------------------------- fuzzing
+def _schema_keys():
+    keys = set(TOP_LEVEL)
+    for table, spec in SCHEMA.items():
+        keys.update(table.replace("[]", "").replace(".*", "").split("."))
+        keys.update(k for k in spec if k != "*")
+    return sorted(keys)
+
+
+KEYS = _schema_keys() + ["steel", "ramp", "root", "tip", "x", "", "a b", "é", "1", "given"]
+NAMES = ["steel", "ramp", "root", "tip", "arm", "static", "dynamic", "clamp", "hinge", "pin",
+         "rigid", "fixed", "follower", "floating", "inertial", "", "x"]
+
+scalars = st.one_of(
+    st.booleans(),
+    st.integers(min_value=-10, max_value=10),
+    st.integers(),
+    st.just(int(BIG)),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from(NAMES),
+    st.text(max_size=8),
+)
+values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(st.lists(inner, max_size=4),
+                            st.lists(st.floats(-1e3, 1e3), min_size=0, max_size=4),
+                            st.dictionaries(st.sampled_from(KEYS), inner, max_size=4)),
+    max_leaves=20,
+)
+documents = st.dictionaries(
+    st.sampled_from(KEYS),
+    st.one_of(st.dictionaries(st.sampled_from(KEYS), values, max_size=6),
+              st.lists(st.dictionaries(st.sampled_from(KEYS), values, max_size=6), max_size=3),
+              values),
+    max_size=8,
+)
+
+
+def toml_key(k):
+    if re.fullmatch(r"[A-Za-z0-9_-]+", k):
+        return k
+    return toml_string(k)
+
+
+def toml_string(s):
+    out = ['"']
+    for ch in s:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F or 0xD800 <= ord(ch) <= 0xDFFF:
+            out.append(f"\\u{ord(ch):04X}" if ord(ch) <= 0xFFFF else f"\\U{ord(ch):08X}")
+        else:
+            out.append(ch)
+    out.append('"')
+    return "".join(out)
+
+
+def toml_value(v):
+    """A tiny TOML serializer: tables become inline tables."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return toml_string(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(type(v))
+
+
+def to_toml(doc):
+    """Top-level dicts as [tables], lists of dicts as [[arrays of tables]], the rest inline."""
+    head, body = [], []
+    for k, v in doc.items():
+        if isinstance(v, dict):
+            body.append(f"\n[{toml_key(k)}]")
+            body += [f"{toml_key(kk)} = {toml_value(vv)}" for kk, vv in v.items()]
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            for item in v:
+                body.append(f"\n[[{toml_key(k)}]]")
+                body += [f"{toml_key(kk)} = {toml_value(vv)}" for kk, vv in item.items()]
+        else:
+            head.append(f"{toml_key(k)} = {toml_value(v)}")
+    return "\n".join(head + body) + "\n"
+
+
+def assert_model_or_model_error(text):
+    try:
+        model = flexsat.loads_model(text)
+    except flexsat.ModelError as exc:
+        assert str(exc).strip() and "\n" not in str(exc)
+        return None
+    assert isinstance(model, flexsat.Model)
+    return model
+
+
+def test_serializer_roundtrip():
+    import tomllib
+    doc = {"a": {"b": [1, 2.5, "x\n\"", True], "c": {"d": float("inf")}},
+           "e": [{"f": 1}, {"f": 2}], "g b": "é"}
+    assert tomllib.loads(to_toml(doc)) == doc
+    assert tomllib.loads(BASE) == tomllib.loads(to_toml(tomllib.loads(BASE)))
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(documents)
+def test_fuzz_random_documents(doc):
+    assert_model_or_model_error(to_toml(doc))
+
+
+BASE_LINES = BASE.splitlines(keepends=True)
+VALUE_LINES = [i for i, line in enumerate(BASE_LINES) if " = " in line]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.one_of(
+    st.tuples(st.just("delete"), st.integers(0, len(BASE_LINES) - 1)),
+    st.tuples(st.just("replace"), st.sampled_from(VALUE_LINES), values),
+    st.tuples(st.just("duplicate"), st.integers(0, len(BASE_LINES) - 1)),
+), min_size=1, max_size=4))
+def test_fuzz_mutated_base(mutations):
+    lines = list(BASE_LINES)
+    for m in mutations:
+        i = m[1] % len(lines)
+        if m[0] == "delete":
+            del lines[i]
+        elif m[0] == "duplicate":
+            lines.insert(i, lines[i])
+        elif " = " in lines[i]:
+            key = lines[i].split(" = ", 1)[0]
+            lines[i] = f"{key} = {toml_value(m[2])}\n"
+    assert_model_or_model_error("".join(lines))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet=st.sampled_from(list("[]{}=\",.#'\n 0123456789aeflnstru_-+:")),
+               max_size=60), st.integers(0, len(BASE)))
+def test_fuzz_inserted_junk(junk, where):
+    """Raw junk spliced into the text: syntax errors must stay ModelErrors."""
+    assert_model_or_model_error(BASE[:where] + junk + BASE[where:])

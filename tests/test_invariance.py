@@ -1,0 +1,90 @@
+"""Objectivity of the strains and equivariance of the algorithm (THEORY §8.2–8.3)."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from flexsat import loads_model
+from flexsat.rotations import quat_to_matrix
+from flexsat.simulate import System, solve_static
+
+from helpers import randomize, section
+
+Q = Rotation.from_rotvec([0.7, -1.9, 1.2]).as_matrix()
+C = np.array([3.0, -40.0, 12.5])
+
+
+def bend(Q=np.eye(3), c=np.zeros(3)):
+    """The 45° bend with a follower distributed load, every vector rotated by Q and shifted
+    by c (an explicit t1, since the default t1 rule refers to global e3)."""
+
+    def v(x, shift=True):
+        y = Q @ np.asarray(x, float) + (c if shift else 0.0)
+        return "[" + ", ".join(repr(float(a)) for a in y) + "]"
+
+    return section("sq", EA=1e7, GA=4.1666666666666667e6, EI=8.333333333333333e5,
+                   GJ=8.333333333333333e5) + f"""
+[model]
+name = "bend"
+[points]
+root = {v([0.0, 0.0, 0.0])}
+tip = {v([29.289321881345245, 70.71067811865476, 0.0])}
+[[beams]]
+name = "bend"
+from = "root"
+to = "tip"
+section = "sq"
+elements = 8
+arc_center = {v([100.0, 0.0, 0.0])}
+t1 = {v([0.0, 0.0, 1.0], shift=False)}
+[[joints]]
+type = "clamp"
+at = "root"
+[[loads]]
+at = "tip"
+force = {v([0.0, 0.0, 600.0], shift=False)}
+[[loads]]
+beam = "bend"
+distributed_force = [0.0, 1.0, 0.0]
+frame = "follower"
+[analysis]
+type = "static"
+steps = 12
+tolerance = 1e-12
+"""
+
+
+def solve(text):
+    system = System(loads_model(text))
+    for _ in solve_static(system):
+        pass
+    return system
+
+
+def test_superposed_rigid_motion_leaves_strains_and_resultants_unchanged():
+    """(φ0, Λ) → (c + Qφ0, QΛ) through the Newton update: Γ, K and N, M unchanged."""
+    system = System(loads_model(bend()))
+    randomize(system, np.random.default_rng(2), translation=2.0, rotation=0.4)
+    system.assemble(1.0)
+    strain, stress = system.strain.copy(), system.stress.copy()
+    m = system.mesh
+    delta = np.zeros(m.n_dofs)
+    delta[:3 * m.n_trans] = (system.d @ Q.T + C - system.d).ravel()
+    delta[3 * m.n_trans:] = np.tile(Rotation.from_matrix(Q).as_rotvec(), m.n_rot)
+    system.update(delta)
+    system.assemble(1.0)
+    assert np.abs(stress).max() > 1e3  # a strongly deformed state
+    assert np.allclose(system.strain, strain, rtol=0, atol=1e-13)
+    assert np.allclose(system.stress, stress, rtol=0, atol=1e-13 * np.abs(stress).max())
+
+
+def test_rotating_the_problem_rotates_the_solution():
+    """Rotating all data by Q (and shifting by c) rotates the solution, to round-off."""
+    a, b = solve(bend()), solve(bend(Q, C))
+    scale = 100.0
+    assert np.allclose(b.d, a.d @ Q.T + C, rtol=0, atol=1e-11 * scale)
+    Ra = quat_to_matrix(a.node_quaternions("bend")[-1])
+    Rb = quat_to_matrix(b.node_quaternions("bend")[-1])
+    assert np.allclose(Rb, Q @ Ra, rtol=0, atol=1e-10)
+    assert np.allclose(b.stress, a.stress, rtol=0, atol=1e-11 * np.abs(a.stress).max())
+    # and the deformation is large: a real test of the finite-rotation update
+    assert np.linalg.norm(a.d[-1] - a.mesh.X[-1]) > 30.0

@@ -1,0 +1,177 @@
+"""Static verification against closed-form and published solutions (THEORY §8.6–8.8)."""
+
+import numpy as np
+import pytest
+
+from flexsat import load_model, loads_model, simulate
+from flexsat.rotations import quat_to_matrix
+from flexsat.simulate import System, solve_static
+
+from helpers import cantilever, section
+
+L, EI = 10.0, 100.0
+
+
+def solve(text):
+    system = System(loads_model(text))
+    history = list(solve_static(system))
+    return system, history
+
+
+def tip_state(system):
+    nodes = system.mesh.beams["beam"]
+    x = system.d[nodes.slot_t]
+    return x[-1] - x[0], quat_to_matrix(system.node_quaternions("beam")[-1])
+
+
+def rollup(elements, moment):
+    return cantilever(length=L, elements=elements, steps=20, tip=f"moment = [0.0, 0.0, {moment}]")
+
+
+@pytest.mark.parametrize("elements", [2, 4, 16])
+def test_full_rollup_closes_the_circle(elements):
+    """M = 2πEI/L: the tip returns to the root and the tip triad to the root triad."""
+    system, _ = solve(rollup(elements, 2 * np.pi * EI / L))
+    chord, tip_triad = tip_state(system)
+    assert np.linalg.norm(chord) < 1e-9 * L
+    root_triad = quat_to_matrix(system.mesh.beams["beam"].q0[0])
+    assert np.abs(tip_triad - root_triad).max() < 1e-9
+
+
+def test_single_element_rollup_ends_at_minus_L():
+    """One element, one-point rule: the chord follows the midpoint triad, rotated by π."""
+    system, _ = solve(rollup(1, 2 * np.pi * EI / L))
+    chord, _ = tip_state(system)
+    assert np.allclose(chord, [-L, 0.0, 0.0], atol=1e-9 * L)
+
+
+@pytest.mark.parametrize("elements", [2, 4, 16])
+def test_half_rollup_matches_discrete_closed_form(elements):
+    """M = πEI/L: the tip lies at (0, L/(N sin(π/2N))) in (axis, bending) coordinates."""
+    system, _ = solve(rollup(elements, np.pi * EI / L))
+    chord, _ = tip_state(system)
+    expected = [0.0, L / (elements * np.sin(np.pi / (2 * elements))), 0.0]
+    assert np.allclose(chord, expected, rtol=0, atol=1e-9 * L)
+
+
+def test_half_rollup_converges_to_the_semicircle_at_second_order():
+    errors = []
+    for n in (4, 8, 16, 32):
+        system, _ = solve(rollup(n, np.pi * EI / L))
+        errors.append(abs(tip_state(system)[0][1] - 2 * L / np.pi))
+    orders = np.log2(np.array(errors[:-1]) / errors[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.05)
+
+
+def test_no_shear_locking():
+    """GA L²/EI = 1e6: the tip deflection tends to PL³/(3EI) + PL/(GA) at O(N⁻²)."""
+    length, ei, ga = 1.0, 1.0, 1.0e6
+    P = 1.0e-7 * ei / length**2  # linear range: nonlinear terms ~ 1e-14 relative
+    exact = P * length**3 / (3 * ei) + P * length / ga
+    sec = section(EA=ga, GA=ga, EI=ei, GJ=ei)
+    errors = []
+    for n in (4, 8, 16, 32):
+        text = cantilever(length=length, elements=n, sec=sec, steps=1,
+                          tip=f"force = [0.0, {P}, 0.0]")
+        system, _ = solve(text)
+        errors.append(abs(tip_state(system)[0][1] - exact) / exact)
+    orders = np.log2(np.array(errors[:-1]) / errors[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.1), orders
+    assert errors[-1] < 1e-3  # a locking element would be stiff by orders of magnitude
+
+
+def test_newton_converges_quadratically():
+    """Near the solution one Newton step takes a residual of size s to one of size s²
+    (THEORY §8.6): perturb the converged 45° bend by s times a fixed random direction."""
+    system = System(load_model("examples/bend45.toml"))
+    for _ in solve_static(system):
+        pass
+    solution = system.snapshot()
+    direction = np.random.default_rng(5).normal(size=system.mesh.n_dofs)
+    direction[system.mesh.fixed] = 0.0
+    free = system.assembler.free
+    after = []
+    for s in (1e-3, 1e-4, 1e-5):
+        system.restore(solution)
+        system.update(s * direction)
+        r, values, _ = system.assemble(1.0)
+        delta = np.zeros(system.mesh.n_dofs)
+        delta[free] = system.assembler.solve(values, -r[free])
+        system.update(delta)
+        after.append(np.linalg.norm(system.assemble(1.0)[0][free]))
+    orders = np.log10(np.array(after[:-1]) / after[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.1), (after, orders)
+
+
+BEND45_PUBLISHED = {  # Simo & Vu-Quoc (1986), 8 elements: tip position at loads 300, 450, 600
+    0.5: [22.33, 58.84, 40.08],
+    0.75: [18.62, 52.32, 48.39],
+    1.0: [15.79, 47.23, 53.37],
+}
+
+
+def test_bend45_matches_published_tip_positions(tmp_path):
+    model = load_model("examples/bend45.toml")
+    simulate(model, output=tmp_path / "bend45.h5")
+    from flexsat import Results
+
+    with Results(tmp_path / "bend45.h5") as r:
+        for lam, expected in BEND45_PUBLISHED.items():
+            k = int(np.argmin(np.abs(r.time - lam)))
+            assert r.time[k] == pytest.approx(lam)
+            assert np.allclose(r.point("tip").position[k], expected, atol=0.015)
+
+
+def test_hinge_transmits_no_moment():
+    """Two cantilevers meeting at a hinge under a force there: the springs act in parallel,
+    δ = P / (k1 + k2), with each tip stiffness of the discrete (one-point) cantilever."""
+    n, P = 16, 1e-6
+    text = section() + f"""
+[model]
+name = "hinged"
+[points]
+A = [0.0, 0.0, 0.0]
+H = [{L}, 0.0, 0.0]
+B = [{2.5 * L}, 0.0, 0.0]
+[[beams]]
+name = "left"
+from = "A"
+to = "H"
+section = "s"
+elements = {n}
+[[beams]]
+name = "right"
+from = "B"
+to = "H"
+section = "s"
+elements = {n}
+[[joints]]
+type = "clamp"
+at = "A"
+[[joints]]
+type = "clamp"
+at = "B"
+[[joints]]
+type = "hinge"
+at = "H"
+[[loads]]
+at = "H"
+force = [0.0, {P}, 0.0]
+[analysis]
+type = "static"
+steps = 1
+tolerance = 1e-12
+"""
+    system, _ = solve(text)
+
+    def flexibility(length):
+        # one-point elements: nodal rotations exact, deflection = trapezoidal rule of θ(x),
+        # whose error is −PL³/(12 EI N²)
+        return length**3 / (3 * EI) * (1 - 1 / (4 * n**2)) + length / 1e4
+
+    expected = P / (1 / flexibility(L) + 1 / flexibility(1.5 * L))
+    deflection = system.d[system.mesh.points["H"], 1]
+    assert deflection == pytest.approx(expected, rel=1e-6)
+    # both ends share the position but not the rotation
+    ql, qr = system.node_quaternions("left")[-1], system.node_quaternions("right")[-1]
+    assert not np.allclose(quat_to_matrix(ql), quat_to_matrix(qr), atol=1e-9)
