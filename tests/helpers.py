@@ -1,9 +1,14 @@
 """Shared tools of the verification tests."""
 
+from importlib.resources import files
+
 import numpy as np
 
 from flexsat import loads_model
 from flexsat.simulate import System
+
+
+EXAMPLES = files("flexsat") / "examples"  # the examples as shipped in the package
 
 
 def section(name="s", EA=1e4, GA=1e4, EI=1e2, GJ=1e2, rhoA=1.0, rhoJ=0.01):

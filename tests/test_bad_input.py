@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 
 import flexsat
 from flexsat.cli import main
+from flexsat.mesh import build_mesh
 from flexsat.model import SCHEMA, TOP_LEVEL
 
 BASE = """\
@@ -123,12 +124,23 @@ CASES = [
     ("unknown-load-key", sub("force = [", "forces = ["), "loads[1].forces", "unknown"),
     ("unknown-history-key", sub("value = [", "values = ["), "histories.ramp.values", "unknown"),
     ("unknown-analysis-key", sub("steps = 2", "step = 2"), "analysis.step", "unknown"),
+    ("unknown-key-with-newline", sub("GJ = 100.0", 'GJ = 100.0\n"E\\nJ" = 5.0'),
+     r"sections.steel.E\nJ", "unknown"),  # the message stays on one line
     # ---- wrong types
     ("string-for-number", sub("EA = 1.0e4", 'EA = "1.0e4"'), "sections.steel.EA", "number"),
     ("boolean-for-number", sub("EI1 = 100.0", "EI1 = true"), "sections.steel.EI1", "number"),
     ("table-for-number", sub("GJ = 100.0", "GJ = {value = 100.0}"), "sections.steel.GJ",
      "number"),
-    ("integer-too-big-for-float", sub("EA = 1.0e4", f"EA = {BIG}"), "sections.steel.EA", ""),
+    ("integer-too-big-for-float", sub("EA = 1.0e4", f"EA = {BIG}"), "sections.steel.EA",
+     "magnitude"),
+    ("integer-of-5000-digits", sub("EA = 1.0e4", "EA = 1" + "0" * 5000), "", "TOML"),
+    ("number-too-large", sub("GA1 = 1.0e4", "GA1 = 1.0e60"), "sections.steel.GA1",
+     "magnitude"),
+    ("coordinate-too-large", sub("tip = [10.0, 0.0, 0.0]", "tip = [1e300, 0.0, 0.0]"),
+     "points.tip", "magnitude"),
+    ("inertia-too-large", append('\n[[masses]]\nat = "tip"\nmass = 1.0\n'
+                                 "inertia = [[1e308, 0, 0], [0, 1e308, 0], [0, 0, 1e308]]\n"),
+     "masses[1].inertia", "magnitude"),
     ("vector-of-2", sub("tip = [10.0, 0.0, 0.0]", "tip = [10.0, 0.0]"), "points.tip", "3"),
     ("vector-of-4", sub("force = [0.0, 0.0, 1.0]", "force = [0.0, 0.0, 1.0, 0.0]"),
      "loads[1].force", "3"),
@@ -139,7 +151,7 @@ CASES = [
      "loads[1].force", ""),
     ("vector-empty", sub("force = [0.0, 0.0, 1.0]", "force = []"), "loads[1].force", ""),
     ("vector-integer-too-big", sub("tip = [10.0, 0.0, 0.0]", f"tip = [{BIG}, 0.0, 0.0]"),
-     "points.tip", ""),
+     "points.tip", "magnitude"),
     ("point-is-table", sub("tip = [10.0, 0.0, 0.0]", "tip = {x = 10.0}"), "points.tip", ""),
     ("float-for-elements", sub("elements = 4", "elements = 4.0"), "beams[1].elements",
      "integer"),
@@ -262,6 +274,13 @@ CASES = [
     ("missing-beam-section", sub('section = "steel"\n', ""), "beams[1].section", "missing"),
     ("duplicate-beam-name", two_beams('name = "arm2"', 'name = "arm"'), "beams[2].name",
      "duplicate"),
+    # names become HDF5 groups of the results (/beams/NAME, /points/NAME)
+    ("beam-name-with-slash", sub('name = "arm"', 'name = "a/b"'), "beams[1].name", "'/'"),
+    ("beam-name-empty", sub('name = "arm"', 'name = ""'), "beams[1].name", "non-empty"),
+    ("beam-name-dot", sub('name = "arm"', 'name = "."'), "beams[1].name", "'.'"),
+    ("beam-name-with-nul", sub('name = "arm"', 'name = "a\\u0000b"'), "beams[1].name", "NUL"),
+    ("point-name-with-slash", sub("[points]", '[points]\n"x/y" = [1.0, 2.0, 3.0]'),
+     "points.x/y", "'/'"),
     # ---- joints
     ("unknown-joint-type", sub('type = "clamp"', 'type = "weld"'), "joints[1].type", "weld"),
     ("joint-without-at", sub('type = "clamp"\nat = "root"', 'type = "clamp"'), "joints[1].at",
@@ -342,13 +361,20 @@ def write_case(tmp_path, transform):
     return path
 
 
-def check_message(err, out, path, key, msg):
-    """stderr is exactly one non-empty line naming the file, the key and what is wrong."""
+def check_message(err, out, path, key, msg, model_file=True):
+    """stderr is exactly one non-empty line ``error: FILE: KEY: message`` naming the file, the
+    key (a TOML path; "line N" for syntax errors, "" for errors of the whole file) and what is
+    wrong."""
     assert "Traceback" not in out and "Traceback" not in err
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].strip(), f"expected one line on stderr, got {err!r}"
     line = lines[0]
-    assert line.startswith(f"error: {path}: "), line
+    assert line.startswith("error: ") and str(path) in line, line
+    if model_file:
+        head = f"error: {path}: "
+        assert line.startswith(head), line
+        if key and not key.startswith("line"):
+            assert line.startswith(head + key), f"KEY is not {key!r}: {line}"
     assert key in line, f"the message does not name {key!r}: {line}"
     assert msg.lower() in line.lower(), f"the message does not say {msg!r}: {line}"
     return line
@@ -404,6 +430,31 @@ def test_run_refuses_without_output(tmp_path, capsys, cid):
     assert not results.exists(), "bad input must be reported before any output"
 
 
+L = "1e50"  # the largest magnitude accepted
+EXTREME = {
+    "points": sub("root = [0.0, 0.0, 0.0]", f"root = [-{L}, -{L}, -{L}]",
+                  "tip = [10.0, 0.0, 0.0]", f"tip = [{L}, {L}, {L}]"),
+    "t1": sub("elements = 4", f"elements = 4\nt1 = [{L}, {L}, {L}]"),
+    "arc": sub("root = [0.0, 0.0, 0.0]", f"root = [-{L}, -{L}, -{L}]",
+               "tip = [10.0, 0.0, 0.0]", f"tip = [{L}, {L}, {L}]",
+               "elements = 4", f"elements = 4\narc_center = [{L}, -{L}, 0]\nt1 = [{L}, 0, {L}]"),
+    "history": sub("t = [0.0, 1.0]", f"t = [-{L}, {L}]", "value = [0.0, 1.0]",
+                   f"value = [-{L}, {L}]"),
+    "inertia": append(f'\n[[masses]]\nat = "tip"\nmass = {L}\n'
+                      f"inertia = [[{L}, -{L}, 0], [-{L}, {L}, 0], [0, 0, {L}]]\n"),
+    "tiny": sub("tip = [10.0, 0.0, 0.0]", "tip = [10.0, 1e-300, 0.0]",
+                "elements = 4", "elements = 4\nt1 = [1e-300, 1e-300, 1e-300]"),
+}
+
+
+@pytest.mark.parametrize("name", EXTREME)
+def test_extreme_valid_values_check_cleanly(tmp_path, capsys, name):
+    """Values at the accepted limits: no overflow warnings (extra lines on stderr)."""
+    path = write_case(tmp_path, EXTREME[name])
+    rc, out, err = run_main(["check", str(path)], capsys)
+    assert (rc, err) == (0, "")
+
+
 def test_missing_file(tmp_path, capsys):
     path = tmp_path / "nope.toml"
     rc, out, err = run_main(["check", str(path)], capsys)
@@ -421,7 +472,7 @@ def test_unwritable_output(tmp_path, capsys):
     path = write_case(tmp_path, lambda t: t)
     results = tmp_path / "no" / "such" / "dir" / "out.h5"
     rc, out, err = run_main(["run", str(path), "-o", str(results), "--quiet"], capsys)
-    check_message(err, out, path, "-o", "cannot write")
+    check_message(err, out, results, "-o", "cannot write", model_file=False)
     assert rc == 2
 
 
@@ -464,7 +515,8 @@ def _schema_keys():
     return sorted(keys)
 
 
-KEYS = _schema_keys() + ["steel", "ramp", "root", "tip", "x", "", "a b", "é", "1", "given"]
+KEYS = _schema_keys() + ["steel", "ramp", "root", "tip", "x", "", "a b", "é", "1", "given",
+                        "a/b", ".", "a\nb", "\u2028", "\x00"]
 NAMES = ["steel", "ramp", "root", "tip", "arm", "static", "dynamic", "clamp", "hinge", "pin",
          "rigid", "fixed", "follower", "floating", "inertial", "", "x"]
 
@@ -550,12 +602,17 @@ def to_toml(doc):
 
 
 def assert_model_or_model_error(text):
-    try:
-        model = flexsat.loads_model(text)
-    except flexsat.ModelError as exc:
-        assert str(exc).strip() and "\n" not in str(exc)
-        return None
-    assert isinstance(model, flexsat.Model)
+    """A model or a one-line ModelError; no other exception and no warning (a warning would
+    be a second line on stderr)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            model = flexsat.loads_model(text)
+        except flexsat.ModelError as exc:
+            model = None
+            assert str(exc).strip() and "\n" not in str(exc)
+    assert not caught, [str(w.message) for w in caught]
+    assert model is None or isinstance(model, flexsat.Model)
     return model
 
 
@@ -567,7 +624,8 @@ def test_serializer_roundtrip():
     assert tomllib.loads(BASE) == tomllib.loads(to_toml(tomllib.loads(BASE)))
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(documents)
 def test_fuzz_random_documents(doc):
     assert_model_or_model_error(to_toml(doc))
@@ -577,7 +635,8 @@ BASE_LINES = BASE.splitlines(keepends=True)
 VALUE_LINES = [i for i, line in enumerate(BASE_LINES) if " = " in line]
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.one_of(
     st.tuples(st.just("delete"), st.integers(0, len(BASE_LINES) - 1)),
     st.tuples(st.just("replace"), st.sampled_from(VALUE_LINES), values),
@@ -594,10 +653,15 @@ def test_fuzz_mutated_base(mutations):
         elif " = " in lines[i]:
             key = lines[i].split(" = ", 1)[0]
             lines[i] = f"{key} = {toml_value(m[2])}\n"
-    assert_model_or_model_error("".join(lines))
+    model = assert_model_or_model_error("".join(lines))
+    if model is not None and sum(b.elements for b in model.beams) <= 1000:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            build_mesh(model)  # a checked model always meshes (as `flexsat check` does)
+        assert not caught, [str(w.message) for w in caught]
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, deadline=None, database=None)
 @given(st.text(alphabet=st.sampled_from(list("[]{}=\",.#'\n 0123456789aeflnstru_-+:")),
                max_size=60), st.integers(0, len(BASE)))
 def test_fuzz_inserted_junk(junk, where):

@@ -102,7 +102,7 @@ def test_series_branches_meet_the_closed_forms():
 
 def test_orthogonality_survives_many_updates():
     q = np.array([0.0, 0.0, 0.0, 1.0])
-    for dtheta in random_vectors(100_000, 0.5):
+    for dtheta in random_vectors(1_000_000, 0.5):  # THEORY §8.1: 10⁶ updates
         q = rot.rotate_quat(dtheta, q)
     L = rot.quat_to_matrix(q)
     assert np.abs(L.T @ L - np.eye(3)).max() < 1e-14

@@ -7,7 +7,7 @@ from flexsat import load_model, loads_model, simulate
 from flexsat.rotations import quat_to_matrix
 from flexsat.simulate import System, solve_static
 
-from helpers import cantilever, section
+from helpers import EXAMPLES, cantilever, section
 
 L, EI = 10.0, 100.0
 
@@ -83,7 +83,7 @@ def test_no_shear_locking():
 def test_newton_converges_quadratically():
     """Near the solution one Newton step takes a residual of size s to one of size s²
     (THEORY §8.6): perturb the converged 45° bend by s times a fixed random direction."""
-    system = System(load_model("examples/bend45.toml"))
+    system = System(load_model(EXAMPLES / "bend45.toml"))
     for _ in solve_static(system):
         pass
     solution = system.snapshot()
@@ -111,7 +111,7 @@ BEND45_PUBLISHED = {  # Simo & Vu-Quoc (1986), 8 elements: tip position at loads
 
 
 def test_bend45_matches_published_tip_positions(tmp_path):
-    model = load_model("examples/bend45.toml")
+    model = load_model(EXAMPLES / "bend45.toml")
     simulate(model, output=tmp_path / "bend45.h5")
     from flexsat import Results
 

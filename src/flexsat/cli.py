@@ -124,6 +124,8 @@ def main(argv=None):
     try:
         return args.func(args)
     except ModelError as exc:
+        if exc.file is None:
+            exc.file = args.model  # an error found past the reader (mesh, output file)
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

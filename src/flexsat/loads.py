@@ -14,7 +14,6 @@ import scipy.sparse as sp
 from numba import njit
 
 from .mesh import GAUSS_W, GAUSS_XI
-from .model import ModelError
 from .rotations import hat, quat_mul, quat_to_matrix
 
 _GX = GAUSS_XI.copy()  # frozen into the compiled kernels
@@ -66,7 +65,6 @@ def build_loads(model, mesh, static):
     hist = []
     pf, df = [], []
     for k, ld in enumerate(model.loads):
-        where = f"loads[{k + 1}]"
         hist.append(model.histories[ld.history] if ld.history else (_ramp if static else _one))
         F = np.zeros(3) if ld.force is None else ld.force
         M = np.zeros(3) if ld.moment is None else ld.moment
@@ -86,12 +84,7 @@ def build_loads(model, mesh, static):
             continue
         slot_t = mesh.points[ld.at]
         rots = mesh.point_rot[ld.at]
-        beam = ld.beam
-        if beam is None:
-            if np.any(M) and len(set(rots.values())) > 1:
-                raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge: name the beam "
-                                                  "whose end takes the moment")
-            beam = next(iter(rots))
+        beam = ld.beam or next(iter(rots))  # a moment at a hinge names its beam (model check)
         slot_r = rots[beam]
         if ld.frame == "fixed":
             add_fixed(k, mesh.dofs_t(slot_t), F)

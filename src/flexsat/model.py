@@ -16,6 +16,9 @@ from .section import Section
 
 MAX_ELEMENTS = 1_000_000  # a hostile file must not exhaust memory
 MAX_LIST = 100_000
+MAX_STEPS = 10_000_000  # load or time steps of one analysis
+MAX_ITERATIONS = 1000
+MAX_MAGNITUDE = 1.0e50  # nor overflow the arithmetic (norms of cross products) of the checks
 
 
 class ModelError(Exception):
@@ -27,7 +30,10 @@ class ModelError(Exception):
 
     def __str__(self):
         where = f"{self.file}: " if self.file else ""
-        return f"{where}{self.key}: {self.message}" if self.key else f"{where}{self.message}"
+        text = f"{where}{self.key}: {self.message}" if self.key else f"{where}{self.message}"
+        # one line: a quoted TOML key (or a file name) may hold newlines or other controls
+        return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii")
+                       for c in text)
 
 
 # --------------------------------------------------------------------------- schema
@@ -249,7 +255,7 @@ def load_model(path):
     """Read, validate and return the model in a TOML file."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a BOM is not an error
     except (OSError, UnicodeDecodeError) as exc:
         raise ModelError(None, f"cannot read the model file ({exc})", file=str(path)) from None
     return loads_model(text, file=str(path))
@@ -264,6 +270,8 @@ def loads_model(text, file="<string>"):
     except RecursionError:
         raise ModelError(None, "TOML syntax error: arrays or inline tables nested too deeply",
                          file=file) from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise ModelError(None, f"TOML syntax error: {exc}", file=file) from None
     try:
         model = _build(data)
         model.source, model.file = text, file
@@ -385,13 +393,11 @@ def _convert(value, k, key):
     if t == "float":
         if not _is_number(value):
             raise ModelError(key, f"must be a number, got {_tname(value)}")
-        try:
-            value = float(value)
-        except OverflowError:
-            raise ModelError(key, "must be finite, got an integer too large for a float") \
-                from None
-        if not math.isfinite(value):
+        if isinstance(value, float) and not math.isfinite(value):
             raise ModelError(key, f"must be finite, got {value}")
+        if abs(value) > MAX_MAGNITUDE:  # exact also for integers too large for a float
+            raise ModelError(key, f"must not exceed {MAX_MAGNITUDE:g} in magnitude")
+        value = float(value)
         if k.positive and value <= 0:
             raise ModelError(key, f"must be positive, got {value}")
         if k.nonnegative and value < 0:
@@ -418,11 +424,11 @@ def _numbers(value, key, shape, what):
             return [x for e in v for x in flat(e, level + 1)]
         if not _is_number(v):
             raise ModelError(key, f"must be {what}, got an element that is {_tname(v)}")
-        try:
-            float(v)
-        except OverflowError:
-            raise ModelError(key, f"must be {what} with finite entries (an integer too large "
-                                  "for a float)") from None
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ModelError(key, f"must be {what} with finite entries")
+        if abs(v) > MAX_MAGNITUDE:
+            raise ModelError(key, f"must be {what} not exceeding {MAX_MAGNITUDE:g} in "
+                                  "magnitude")
         return [v]
 
     if not isinstance(value, list) or not value:
@@ -449,14 +455,26 @@ DYNAMIC_ONLY = {"t_end", "dt", "integrator", "beta", "gamma", "initial_accelerat
 GEOMETRY_TOL = 1.0e-9  # relative: coincident points, zero length, collinear centres
 
 
+def _check_name(name, key):
+    """Beam and point names are group names of the results file (/beams/NAME, /points/NAME)."""
+    if name in ("", ".", "..") or "/" in name or "\0" in name:
+        raise ModelError(key, f"{name!r} cannot name a group of the results file: a name must "
+                              "be non-empty, not '.' or '..', without '/' or NUL")
+
+
 def _check_model(m):
+    from .mesh import _triad  # the mesh's own triad construction (mesh imports this module)
+
     if not m.beams:
         raise ModelError("beams", "the model has no beam ([[beams]] is empty)")
+    for name in m.points:
+        _check_name(name, f"points.{name}")
     scale = max([np.linalg.norm(p) for p in m.points.values()] + [1.0])
     names = set()
     used = set()
     for i, b in enumerate(m.beams, 1):
         where = f"beams[{i}]"
+        _check_name(b.name, f"{where}.name")
         if b.name in names:
             raise ModelError(f"{where}.name", f"duplicate beam name {b.name!r}")
         names.add(b.name)
@@ -482,8 +500,15 @@ def _check_model(m):
             if abs(np.linalg.norm(ra) - np.linalg.norm(rc)) > 1e-6 * np.linalg.norm(ra):
                 raise ModelError(f"{where}.arc_center", "the arc centre is not equidistant from "
                                  f"the ends ({np.linalg.norm(ra):.9g} vs {np.linalg.norm(rc):.9g})")
-        if b.t1 is not None and np.linalg.norm(b.t1) == 0:
-            raise ModelError(f"{where}.t1", "must be a non-zero vector")
+        if b.t1 is not None:
+            if not np.any(b.t1):
+                raise ModelError(f"{where}.t1", "must be a non-zero vector")
+            b.t1 = b.t1 / np.abs(b.t1).max()  # a direction: its norm must not underflow
+        # the reference triad at the start (the mesh's own construction): t1 must not be
+        # parallel to the axis there; a bad t1 is an input error of the file, found by `check`
+        axis = c - a if b.arc_center is None else \
+            np.cross(np.cross(a - b.arc_center, c - b.arc_center), a - b.arc_center)
+        _triad(axis / np.linalg.norm(axis), b.t1, where)
     total = sum(b.elements for b in m.beams)
     if total > MAX_ELEMENTS:
         raise ModelError("beams", f"{total} elements in all, more than {MAX_ELEMENTS}")
@@ -550,6 +575,11 @@ def _check_load(m, ld, where):
         raise ModelError(f"{where}.at", f"no point named {ld.at!r} in [points]")
     if ld.beam is not None and ld.at not in (beams[ld.beam].start, beams[ld.beam].end):
         raise ModelError(f"{where}.beam", f"beam {ld.beam!r} does not end at point {ld.at!r}")
+    if ld.beam is None and ld.moment is not None and np.any(ld.moment) and \
+            any(j.at == ld.at and j.type == "hinge" for j in m.joints) and \
+            sum((b.start == ld.at) + (b.end == ld.at) for b in m.beams) > 1:
+        raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge: name the beam whose "
+                                          "end takes the moment")
 
 
 def _check_analysis(m):
@@ -563,6 +593,10 @@ def _check_analysis(m):
         raise ModelError("initial", "initial motion is not supported in a static analysis")
     if a.frame == "floating":
         raise ModelError("analysis.frame", "a static analysis is solved in the inertial frame")
+    if a.steps > MAX_STEPS:
+        raise ModelError("analysis.steps", f"must not exceed {MAX_STEPS}")
+    if a.max_iterations > MAX_ITERATIONS:
+        raise ModelError("analysis.max_iterations", f"must not exceed {MAX_ITERATIONS}")
     for key in sorted(a.given & DYNAMIC_ONLY):
         raise ModelError(f"analysis.{key}", "is a key of a dynamic analysis; a static analysis "
                                             "does not use it")

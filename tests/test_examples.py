@@ -1,0 +1,82 @@
+"""Every shipped example runs from the command line and produces the v1 results layout."""
+
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from flexsat.cli import main
+
+from helpers import EXAMPLES
+
+NAMES = sorted(p.name.removesuffix(".toml") for p in EXAMPLES.iterdir()
+               if p.name.endswith(".toml"))
+
+
+def test_examples_are_shipped():
+    assert {"cantilever-rollup", "bend45"} <= set(NAMES)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
+    model = tmp_path / f"{name}.toml"
+    shutil.copy(EXAMPLES / f"{name}.toml", model)
+    assert main(["run", str(model), "--quiet"]) == 0
+    with h5py.File(tmp_path / f"{name}.h5", "r") as f:  # default: MODEL.h5 beside the model
+        a = f.attrs
+        assert a["format"] == "flexsat-results" and a["format_version"] == 1
+        assert a["status"] == "complete" and a["quaternion_order"] == "xyzw"
+        assert a["model"] == model.read_text()
+        nt = len(f["time"])
+        assert f["time"][0] == 0.0 and f["time"][-1] == 1.0  # static: the load factor
+        for key, shape in [("frame/position", (3,)), ("frame/velocity", (3,)),
+                           ("energy/kinetic", ()), ("energy/strain", ()),
+                           ("energy/potential", ()), ("momentum/linear", (3,)),
+                           ("momentum/angular", (3,)), ("solver/iterations", ()),
+                           ("solver/residual", ())]:
+            assert f[key].shape == (nt,) + shape, key
+        for beam in f["beams"]:
+            g = f["beams"][beam]
+            k = len(g["reference"])
+            for key, width in [("position", 3), ("relative_position", 3), ("rotation", 4),
+                               ("velocity", 3), ("angular_velocity", 3)]:
+                assert g[key].shape == (nt, k, width), key
+            assert np.allclose(np.linalg.norm(g["rotation"][()], axis=2), 1.0, atol=1e-14)
+            assert np.array_equal(g["position"][0], g["reference"][()])
+        for point in f["points"]:
+            assert f["points"][point]["position"].shape == (nt, 3)
+
+
+def test_rollup_example_closes_the_circle(tmp_path):
+    """The number the example promises: the tip comes back to the root."""
+    out = tmp_path / "r.h5"
+    assert main(["run", str(EXAMPLES / "cantilever-rollup.toml"), "-o", str(out),
+                 "--quiet"]) == 0
+    with h5py.File(out, "r") as f:
+        tip, root = f["points/tip/position"][-1], f["points/root/position"][-1]
+        q = f["beams/strip/rotation"][-1]
+    assert np.linalg.norm(tip - root) < 1e-9
+    assert np.allclose(q[-1], q[0], atol=1e-9) or np.allclose(q[-1], -q[0], atol=1e-9)
+
+
+def test_check_prints_the_model_summary(capsys):
+    assert main(["check", str(EXAMPLES / "bend45.toml")]) == 0
+    out = capsys.readouterr().out
+    for word in ("beams", "nodes", "elements", "DOFs", "mass", "centre of mass"):
+        assert word in out
+    # 8 elements of length 2 R sin(π/64): mass = ρA times the chord polygon length
+    assert f"{8 * 200 * np.sin(np.pi / 64):.6g}" in out
+
+
+def test_console_script_end_to_end(tmp_path):
+    """The installed entry point, as the README's first command uses it."""
+    exe = shutil.which("flexsat")
+    cmd = [exe] if exe else [sys.executable, "-m", "flexsat"]
+    run = subprocess.run(cmd + ["run", str(EXAMPLES / "bend45.toml"), "-o",
+                                str(tmp_path / "b.h5")], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "results:" in run.stdout
+    assert "Traceback" not in run.stderr
