@@ -3,6 +3,7 @@
 import shutil
 import subprocess
 import sys
+import tomllib
 
 import h5py
 import numpy as np
@@ -31,7 +32,9 @@ def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
         assert a["status"] == "complete" and a["quaternion_order"] == "xyzw"
         assert a["model"] == model.read_text()
         nt = len(f["time"])
-        assert f["time"][0] == 0.0 and f["time"][-1] == 1.0  # static: the load factor
+        model_data = tomllib.loads(model.read_text())["analysis"]
+        end = 1.0 if model_data["type"] == "static" else model_data["t_end"]  # static: λ
+        assert f["time"][0] == 0.0 and f["time"][-1] == pytest.approx(end, rel=1e-14)
         for key, shape in [("frame/position", (3,)), ("frame/velocity", (3,)),
                            ("energy/kinetic", ()), ("energy/strain", ()),
                            ("energy/potential", ()), ("momentum/linear", (3,)),

@@ -76,11 +76,11 @@ def element_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, res, tan, strai
 
 
 @njit(cache=True)
-def update_configuration(delta, n_trans, d, qR, qP, KP, qG, conn_r, length, xi):
+def update_configuration(delta, n_trans, d, qR, qP, KP, qI, conn_r, length, ip_slot_r, ip_N):
     """Newton update on the manifold (THEORY §4.5 steps 1–3).
 
     d ← d + Δu at the translation slots; Λ ← exp[Δθ] Λ at the rotation slots, the stiffness
-    points and the Gauss points (interpolated increments); K_P ← K_P + Λ_P^T T(Δθ_P)^T Δθ_P'.
+    points and the inertia points (interpolated increments); K_P ← K_P + Λ_P^T T(Δθ_P)^T Δθ_P'.
     """
     for s in range(d.shape[0]):
         d[s] += delta[3 * s:3 * s + 3]
@@ -96,5 +96,7 @@ def update_configuration(delta, n_trans, d, qR, qP, KP, qG, conn_r, length, xi):
         dthP = (th2 - th1) / length[e]
         KP[e] += quat_to_matrix(qP[e]).T @ (tangent(thP).T @ dthP)
         qP[e] = rotate_quat(thP, qP[e])
-        for g in range(qG.shape[1]):
-            qG[e, g] = rotate_quat((1.0 - xi[g]) * th1 + xi[g] * th2, qG[e, g])
+    for p in range(qI.shape[0]):
+        a = off + 3 * ip_slot_r[p, 0]
+        b = off + 3 * ip_slot_r[p, 1]
+        qI[p] = rotate_quat(ip_N[p, 0] * delta[a:a + 3] + ip_N[p, 1] * delta[b:b + 3], qI[p])

@@ -119,8 +119,9 @@ def point_follower(qR, slot_r, q0, FM, scale, res, tan):
 
 
 @njit(cache=True)
-def distributed_follower(qG, elem, length, FM, scale, res, tan):
-    """Distributed follower loads by two-point Gauss with the Gauss-point rotations.
+def distributed_follower(qI, elem, length, FM, scale, res, tan):
+    """Distributed follower loads by two-point Gauss with the Gauss-point rotations
+    (inertia points 2e, 2e+1 of element e).
     res (n, 12) in element order; tan (n, 2, 2, 2, 3, 3) = [force|moment][I][J] blocks."""
     for k in range(elem.shape[0]):
         e = elem[k]
@@ -128,7 +129,7 @@ def distributed_follower(qG, elem, length, FM, scale, res, tan):
         tan[k] = 0.0
         for g in range(2):
             wl = _GW[g] * length[e] * scale[k]
-            Lam = quat_to_matrix(qG[e, g])
+            Lam = quat_to_matrix(qI[2 * e + g])
             f = Lam @ FM[k, :3]
             m = Lam @ FM[k, 3:]
             N = np.array([1.0 - _GX[g], _GX[g]])

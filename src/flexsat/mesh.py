@@ -31,6 +31,23 @@ class BeamNodes:
 
 
 @dataclass
+class InertiaPoints:
+    """Points that carry mass and a rotation (THEORY §4.7): the two Gauss points of every
+    element (element e owns points 2e, 2e+1) followed by the concentrated masses."""
+
+    slot_t: np.ndarray  # (n, 2) translation slots interpolated at the point
+    slot_r: np.ndarray  # (n, 2) rotation slots interpolated at the point
+    N: np.ndarray  # (n, 2) shape-function values
+    weight: np.ndarray  # (n,) quadrature weight times element length; 1 for a mass
+    rhoA: np.ndarray  # (n,) mass per unit length; the mass for a concentrated mass
+    J: np.ndarray  # (n, 3, 3) material rotary inertia (per unit length)
+    q0: np.ndarray  # (n, 4) reference rotation
+
+    def __len__(self):
+        return len(self.weight)
+
+
+@dataclass
 class Mesh:
     X: np.ndarray  # (n_trans, 3) reference positions of the translation slots
     n_rot: int
@@ -42,13 +59,13 @@ class Mesh:
     conn_r: np.ndarray  # (ne, 2) rotation slots
     length: np.ndarray  # (ne,) element length Le (chord)
     q0_mid: np.ndarray  # (ne, 4) reference triad at the stiffness point (midpoint)
-    q0_gauss: np.ndarray  # (ne, 2, 4) reference triads at the two Gauss points
     gamma0: np.ndarray  # (ne, 3) reference strains Γ0 of the discrete reference state
     kappa0: np.ndarray  # (ne, 3) reference curvature K0
     C: np.ndarray  # (ne, 6) diag(GA1, GA2, EA, EI1, EI2, GJ)
     rhoA: np.ndarray  # (ne,)
     J: np.ndarray  # (ne, 3) diagonal of the section inertia
     fixed: np.ndarray  # (n_dofs,) bool: DOF held by a clamp or pin
+    inertia: InertiaPoints
 
     @property
     def n_trans(self):
@@ -74,10 +91,11 @@ class Mesh:
         return np.concatenate([t[:, 0], r[:, 0], t[:, 1], r[:, 1]], axis=1)
 
     def lumped_mass(self):
-        """m_I = ∫ A_ρ N_I dS per translation slot (row sums of the consistent mass)."""
-        m = np.zeros(self.n_trans)
-        np.add.at(m, self.conn_t.ravel(), np.repeat(0.5 * self.rhoA * self.length, 2))
-        return m
+        """m_I = ∫ A_ρ N_I dS per translation slot (row sums of the consistent mass),
+        concentrated masses included."""
+        ip = self.inertia
+        return np.bincount(ip.slot_t.ravel(), ((ip.weight * ip.rhoA)[:, None] * ip.N).ravel(),
+                           minlength=self.n_trans)
 
 
 def _unit(v):
@@ -176,12 +194,28 @@ def build_mesh(model):
             q0_gauss[e, g] = rot.quat_mul(qn[e, 0], rot.quat_exp(GAUSS_XI[g] * phi))
         kappa0[e] = phi / length[e]
         gamma0[e] = rot.quat_to_matrix(q0_mid[e]).T @ dx[e] / length[e] - np.array([0, 0, 1.0])
+    rhoA, J = np.array([s.rhoA for s in sec]), np.array([s.J for s in sec])
+    masses = model.masses
+    mass_t = np.array([point_slot[ms.at] for ms in masses], int)
+    mass_r = np.array([next(iter(point_rot[ms.at].values())) for ms in masses], int)
+    mass_J = np.array([np.zeros((3, 3)) if ms.inertia is None else ms.inertia
+                       for ms in masses]).reshape(-1, 3, 3)
+    inertia = InertiaPoints(
+        slot_t=np.concatenate([np.repeat(conn_t, 2, axis=0), np.stack([mass_t] * 2, 1)]),
+        slot_r=np.concatenate([np.repeat(conn_r, 2, axis=0), np.stack([mass_r] * 2, 1)]),
+        N=np.concatenate([np.tile(np.stack([1 - GAUSS_XI, GAUSS_XI], 1), (ne, 1)),
+                          np.tile([1.0, 0.0], (len(masses), 1))]),
+        weight=np.concatenate([np.outer(length, GAUSS_W).ravel(), np.ones(len(masses))]),
+        rhoA=np.concatenate([np.repeat(rhoA, 2), [ms.mass for ms in masses]]),
+        J=np.concatenate([np.repeat(np.array([np.diag(j) for j in J]), 2, axis=0), mass_J]),
+        q0=np.concatenate([q0_gauss.reshape(-1, 4), np.tile([0.0, 0.0, 0.0, 1.0],
+                                                            (len(masses), 1))]),
+    )
     mesh = Mesh(
         X=X, n_rot=n_rot, beams=beams, points=point_slot, point_rot=point_rot,
-        conn_t=conn_t, conn_r=conn_r, length=length, q0_mid=q0_mid, q0_gauss=q0_gauss,
-        gamma0=gamma0, kappa0=kappa0,
-        C=np.array([s.C for s in sec]), rhoA=np.array([s.rhoA for s in sec]),
-        J=np.array([s.J for s in sec]), fixed=np.zeros(3 * (len(X) + n_rot), bool),
+        conn_t=conn_t, conn_r=conn_r, length=length, q0_mid=q0_mid, gamma0=gamma0,
+        kappa0=kappa0, C=np.array([s.C for s in sec]), rhoA=rhoA, J=J,
+        fixed=np.zeros(3 * (len(X) + n_rot), bool), inertia=inertia,
     )
     for pname, kind in joints.items():
         if kind in ("clamp", "pin"):

@@ -584,23 +584,52 @@ def _check_load(m, ld, where):
 
 def _check_analysis(m):
     a = m.analysis
-    if a.type == "dynamic":
-        raise ModelError("analysis.type", "'dynamic' is not supported yet in this version "
-                         "(static analysis only)")
     if m.orbit is not None:
         raise ModelError("orbit", "central-body gravity is not supported yet in this version")
+    if a.max_iterations > MAX_ITERATIONS:
+        raise ModelError("analysis.max_iterations", f"must not exceed {MAX_ITERATIONS}")
+    if a.frame is None:
+        a.frame = "inertial"
+    supports = [j for j in m.joints if j.type in ("clamp", "pin")]
+    if a.type == "static":
+        _check_static(m, a, supports)
+    else:
+        _check_dynamic(m, a, supports)
+
+
+def _check_static(m, a, supports):
     if m.initial is not None:
-        raise ModelError("initial", "initial motion is not supported in a static analysis")
+        raise ModelError("initial", "initial motion is not used by a static analysis")
     if a.frame == "floating":
         raise ModelError("analysis.frame", "a static analysis is solved in the inertial frame")
     if a.steps > MAX_STEPS:
         raise ModelError("analysis.steps", f"must not exceed {MAX_STEPS}")
-    if a.max_iterations > MAX_ITERATIONS:
-        raise ModelError("analysis.max_iterations", f"must not exceed {MAX_ITERATIONS}")
     for key in sorted(a.given & DYNAMIC_ONLY):
         raise ModelError(f"analysis.{key}", "is a key of a dynamic analysis; a static analysis "
                                             "does not use it")
-    supports = [j for j in m.joints if j.type in ("clamp", "pin")]
     if not supports:
         raise ModelError("joints", "a static analysis needs supports: add a joint of type "
                                    "'clamp' or 'pin' (a free structure has no static solution)")
+
+
+def _check_dynamic(m, a, supports):
+    for key in ("t_end", "dt"):
+        if getattr(a, key) is None:
+            raise ModelError(f"analysis.{key}", "missing: a dynamic analysis needs t_end and dt")
+    if "steps" in a.given:
+        raise ModelError("analysis.steps", "is a key of a static analysis; a dynamic analysis "
+                                           "takes t_end and dt")
+    if a.dt > a.t_end:
+        raise ModelError("analysis.dt", f"must not exceed t_end = {a.t_end:g}")
+    if a.t_end / a.dt > MAX_STEPS:
+        raise ModelError("analysis.dt", f"t_end / dt exceeds {MAX_STEPS} steps")
+    if a.frame == "floating" and supports:
+        raise ModelError(f"joints[{m.joints.index(supports[0]) + 1}].type",
+                         f"a {supports[0].type} is fixed in inertial space: not allowed with "
+                         "the floating frame")
+    for b in m.beams:
+        sec = m.sections[b.section]
+        for key, value in zip(("rhoJ1", "rhoJ2", "rhoJ3"), sec.J):
+            if value <= 0:
+                raise ModelError(f"sections.{b.section}.{key}", "must be positive in a dynamic "
+                                 "analysis (rotary inertia makes the rotational mass regular)")

@@ -1,8 +1,10 @@
-"""Solution procedures: the discrete system, Newton's method, and the static load stepping.
+"""Solution procedures: the discrete system, Newton's method, load and time stepping.
 
-:class:`System` holds the configuration (nodes, stiffness and Gauss points) and assembles the
-residual P and tangent K = S + G + L^f (THEORY §4.13, eqs. 4.4a,b) at a given load time.
-:func:`simulate` runs the analysis of a model and writes every output step to the results.
+:class:`System` holds the configuration (nodes, stiffness and inertia points) and assembles the
+residual P and tangent K = M + S + G + L^f (THEORY §4.13, eqs. 4.4a,b) at a given time.
+:func:`solve_static` steps the load factor, :func:`solve_dynamic` steps time with the Newmark
+algorithm of Box 2 and the far field of §4.1; :func:`simulate` runs a model's analysis and
+writes every output step to the results.
 """
 
 from dataclasses import dataclass, field
@@ -11,13 +13,16 @@ import numpy as np
 
 from .assembly import Assembler, SingularTangent
 from .element import element_forces, update_configuration
+from .farfield import FloatingFrame, InertialFrame
+from .integrators import Newmark
 from .loads import build_loads, distributed_follower, point_follower
-from .mesh import GAUSS_XI, build_mesh
+from .mesh import build_mesh
 from .results import ResultsWriter
-from .rotations import quat_mul
+from .rotations import quat_mul, quat_to_matrix
 
 ROUNDOFF_INCREMENT = 1.0e-12  # relative: a Newton increment this small is at round-off
 ROUNDOFF_RESIDUAL = 1.0e-13  # relative to the force scale: a residual at round-off
+MAX_STEP_ROTATION = 0.5 * np.pi  # |Θ| per step at most (THEORY §4.4: the log needs |Θ| < π)
 
 
 class SolverError(RuntimeError):
@@ -48,12 +53,12 @@ class System:
         self.loads = build_loads(model, mesh, static=model.analysis.type == "static")
         ne = mesh.n_elements
         # configuration: translation slots, rotation slots (rotation from the reference),
-        # stiffness points (Λ_P, K_P) and Gauss points (Λ_G)
+        # stiffness points (Λ_P, K_P) and inertia points (Λ_I; Gauss points and masses)
         self.d = mesh.X.copy()
         self.qR = np.tile([0.0, 0.0, 0.0, 1.0], (mesh.n_rot, 1))
         self.qP = mesh.q0_mid.copy()
         self.KP = mesh.kappa0.copy()
-        self.qG = mesh.q0_gauss.copy()
+        self.qI = mesh.inertia.q0.copy()
         # work arrays
         self.res_e = np.zeros((ne, 12))
         self.tan_e = np.zeros((ne, 12, 12))
@@ -64,6 +69,9 @@ class System:
         self.tan_pf = np.zeros((len(ls.pf_r), 2, 3, 3))
         self.res_df = np.zeros((len(ls.df_elem), 12))
         self.tan_df = np.zeros((len(ls.df_elem), 2, 2, 2, 3, 3))
+        a = model.analysis
+        self.integrator = Newmark(self, a.beta, a.gamma) if a.type == "dynamic" else None
+        self.frame = InertialFrame()
         self._build_pattern()
         self.energy = 0.0
 
@@ -81,6 +89,11 @@ class System:
                 np.broadcast_to(pf_th[:, None, None, :], (len(pf_u), 2, 3, 3)),
                 np.broadcast_to(df_dofs[:, None, None, :, 1, None, :],
                                 (len(df_dofs), 2, 2, 2, 3, 3))]
+        self.n_static_values = sum(r.size for r in rows)
+        if self.integrator is not None:
+            inertia_rows, inertia_cols = Newmark.pattern(m)
+            rows += inertia_rows
+            cols += inertia_cols
         self.assembler = Assembler(m.n_dofs, m.fixed,
                                    np.concatenate([r.ravel() for r in rows]),
                                    np.concatenate([c.ravel() for c in cols]))
@@ -102,14 +115,38 @@ class System:
                            self.res_pf, self.tan_pf)
             r += np.bincount(self.pf_dofs.ravel(), self.res_pf.ravel(), minlength=n)
         if len(ls.df_elem):
-            distributed_follower(self.qG, ls.df_elem, m.length, ls.df_FM, scale[ls.df_load],
+            distributed_follower(self.qI, ls.df_elem, m.length, ls.df_FM, scale[ls.df_load],
                                  self.res_df, self.tan_df)
             r += np.bincount(self.edofs[ls.df_elem].ravel(), self.res_df.ravel(), minlength=n)
-        values = np.concatenate([self.tan_e.ravel(), self.tan_pf.ravel(), self.tan_df.ravel()])
+        values = [self.tan_e.ravel(), self.tan_pf.ravel(), self.tan_df.ravel()]
         force_scale = max(np.linalg.norm(r_int), np.linalg.norm(f_ext), np.linalg.norm(r))
-        return r, values, force_scale
+        if self.integrator is not None:
+            if self.integrator.h is None:  # no step under way (initial accelerations)
+                values.append(np.zeros(self.assembler.position.size - self.n_static_values))
+            else:
+                r_inertia, v_inertia = self.integrator.inertia(self)
+                r += r_inertia
+                values.append(v_inertia)
+                force_scale = max(force_scale, np.linalg.norm(r_inertia))
+        return r, np.concatenate(values), force_scale
 
-    STATE = ("d", "qR", "qP", "KP", "qG")
+    def external_resultant(self, t):
+        """Resultant of the applied forces at t in the current configuration (seed eq. 3.6a:
+        fixed forces, and follower forces with the rotations of this configuration)."""
+        m, ls = self.mesh, self.loads
+        F = ls.fixed_vector(t)[:3 * m.n_trans].reshape(-1, 3).sum(axis=0)
+        scale = ls.factors(t)
+        if len(ls.pf_r):
+            point_follower(self.qR, ls.pf_r, ls.pf_q0, ls.pf_FM, scale[ls.pf_load],
+                           self.res_pf, self.tan_pf)
+            F -= self.res_pf[:, :3].sum(axis=0)
+        if len(ls.df_elem):
+            distributed_follower(self.qI, ls.df_elem, m.length, ls.df_FM, scale[ls.df_load],
+                                 self.res_df, self.tan_df)
+            F -= self.res_df[:, [0, 1, 2, 6, 7, 8]].reshape(-1, 2, 3).sum(axis=(0, 1))
+        return F
+
+    STATE = ("d", "qR", "qP", "KP", "qI")
 
     def snapshot(self):
         """A copy of the configuration (to restore after a trial)."""
@@ -121,8 +158,9 @@ class System:
 
     def update(self, delta):
         """Apply a full-length increment (THEORY §4.5) to the configuration."""
-        update_configuration(delta, self.mesh.n_trans, self.d, self.qR, self.qP, self.KP,
-                             self.qG, self.mesh.conn_r, self.mesh.length, GAUSS_XI)
+        m = self.mesh
+        update_configuration(delta, m.n_trans, self.d, self.qR, self.qP, self.KP, self.qI,
+                             m.conn_r, m.length, m.inertia.slot_r, m.inertia.N)
 
     # -- solution
     def newton(self, t, tol, max_iterations):
@@ -153,6 +191,11 @@ class System:
             delta[free] = dx
             step = float(np.linalg.norm(dx))
             self.update(delta)
+            if self.integrator is not None and self.integrator.largest_rotation > \
+                    MAX_STEP_ROTATION:
+                raise SolverError(f"a rotation of {self.integrator.largest_rotation:.3g} rad in "
+                                  "one step (at most π/2 can be integrated): reduce dt",
+                                  history)
         raise SolverError(f"Newton did not converge in {max_iterations} iterations", history)
 
     # -- output
@@ -162,28 +205,47 @@ class System:
 
     def record(self, t, newton):
         """One output step in the results layout (MODEL_FORMAT §3)."""
-        m = self.mesh
-        zero3 = np.zeros(3)
-        out = {"time": t, "frame/position": zero3, "frame/velocity": zero3,
-               "energy/kinetic": 0.0, "energy/strain": self.energy, "energy/potential": 0.0,
-               "momentum/linear": zero3, "momentum/angular": zero3,
+        m, ig = self.mesh, self.integrator
+        ip = m.inertia
+        Z, V = self.frame.Z, self.frame.V
+        zero = np.zeros_like(self.d)
+        v = zero if ig is None else ig.v
+        w = zero[:m.n_rot] if ig is None else np.einsum(
+            "rij,rj->ri", _matrices(self.qR), ig.WR)  # spatial w at the rotation slots
+        out = {"time": t, "frame/position": Z, "frame/velocity": V,
+               "energy/strain": self.energy, "energy/potential": 0.0,
                "solver/iterations": newton.iterations, "solver/residual": newton.residual}
+        # kinetic energy and momenta by the inertia quadrature (THEORY §2.5)
+        mass = ip.weight * ip.rhoA
+        x = Z + np.einsum("pi,pij->pj", ip.N, self.d[ip.slot_t])
+        xdot = V + np.einsum("pi,pij->pj", ip.N, v[ip.slot_t])
+        WI = np.zeros((len(ip), 3)) if ig is None else ig.WI
+        JW = np.einsum("pij,pj->pi", ip.J, WI)
+        out["energy/kinetic"] = 0.5 * float(mass @ np.einsum("pi,pi->p", xdot, xdot)
+                                            + ip.weight @ np.einsum("pi,pi->p", WI, JW))
+        out["momentum/linear"] = mass @ xdot
+        out["momentum/angular"] = mass @ np.cross(x, xdot) + ip.weight @ np.einsum(
+            "pij,pj->pi", _matrices(self.qI), JW)
         for name, nodes in m.beams.items():
-            x = self.d[nodes.slot_t]
-            out[f"beams/{name}/position"] = x
-            out[f"beams/{name}/relative_position"] = x
+            d = self.d[nodes.slot_t]
+            out[f"beams/{name}/position"] = Z + d
+            out[f"beams/{name}/relative_position"] = d
             out[f"beams/{name}/rotation"] = self.node_quaternions(name)
-            out[f"beams/{name}/velocity"] = np.zeros_like(x)
-            out[f"beams/{name}/angular_velocity"] = np.zeros_like(x)
+            out[f"beams/{name}/velocity"] = V + v[nodes.slot_t]
+            out[f"beams/{name}/angular_velocity"] = w[nodes.slot_r]
             out[f"beams/{name}/strain"] = self.strain[nodes.elements]
             out[f"beams/{name}/stress"] = self.stress[nodes.elements]
         for name, slot in m.points.items():
-            out[f"points/{name}/position"] = self.d[slot]
+            out[f"points/{name}/position"] = Z + self.d[slot]
             out[f"points/{name}/relative_position"] = self.d[slot]
         return out
 
 
-def solve_static(system, on_step=None):
+def _matrices(quats):
+    return np.array([quat_to_matrix(q) for q in quats]).reshape(-1, 3, 3)
+
+
+def solve_static(system):
     """Load stepping: the load factor λ runs 0 → 1 in `steps` increments, Newton at each.
     Yields (λ, NewtonResult) after each converged step, the reference state first."""
     a = system.model.analysis
@@ -199,6 +261,77 @@ def solve_static(system, on_step=None):
         yield lam, result
 
 
+def time_grid(analysis):
+    """Output times of the analysis: load factors k/steps, or t_k = k dt ending at t_end."""
+    if analysis.type == "static":
+        return np.arange(analysis.steps + 1) / analysis.steps
+    n = max(1, int(np.ceil(analysis.t_end / analysis.dt - 1e-9)))
+    return np.append(np.arange(n) * analysis.dt, analysis.t_end)
+
+
+def set_initial_conditions(system):
+    """Initial velocities (rigid motion about the centre of mass), the floating frame, and the
+    initial accelerations: consistent, M⁰ [a; α] = −P(a = 0, A = 0) (THEORY §4.14), or zero."""
+    model, m, ig = system.model, system.mesh, system.integrator
+    ip = m.inertia
+    initial = model.initial or {}
+    v0 = np.asarray(initial.get("velocity", np.zeros(3)), float)
+    w0 = np.asarray(initial.get("angular_velocity", np.zeros(3)), float)
+    mass = ip.weight * ip.rhoA
+    x_ip = np.einsum("pi,pij->pj", ip.N, system.d[ip.slot_t])
+    centre = mass @ x_ip / mass.sum()
+    ig.v[...] = np.cross(w0, system.d - centre)
+    if model.analysis.frame == "floating":
+        system.frame = FloatingFrame(centre, v0, mass.sum())
+        system.d -= centre
+        ig.d[...] = system.d
+    else:
+        ig.v += v0
+    for p in range(len(ip)):
+        ig.WI[p] = quat_to_matrix(system.qI[p]).T @ w0
+    ig.WR[...] = w0  # the slots' rotations from the reference are the identity at t = 0
+    if model.analysis.initial_accelerations == "zero":
+        return
+    frame_acc = system.frame.step(0.0, 0.0, system.external_resultant)  # Z̈(0), Z unchanged
+    ig.frame_acceleration = frame_acc
+    r, _, _ = system.assemble(0.0)
+    r += np.bincount(m.dofs_t(np.arange(m.n_trans)).ravel(),
+                     np.outer(m.lumped_mass(), frame_acc).ravel(), minlength=m.n_dofs)
+    r += ig.gyroscopic(system)
+    values = np.concatenate([np.zeros(system.n_static_values), ig.mass_values(system)])
+    free = system.assembler.free
+    try:
+        x = np.zeros(m.n_dofs)
+        x[free] = system.assembler.solve(values, -r[free])
+    except SingularTangent:
+        raise SolverError("the mass matrix is singular: every section needs positive rotary "
+                          "inertia (rhoJ1, rhoJ2, rhoJ3)", [float(np.linalg.norm(r[free]))],
+                          time=0.0) from None
+    ig.set_initial_accelerations(system, x[:3 * m.n_trans].reshape(-1, 3),
+                                 x[3 * m.n_trans:].reshape(-1, 3))
+
+
+def solve_dynamic(system):
+    """Time stepping (THEORY §4.13): far field by RK4 with the rotations frozen at t_n, then
+    Newton on the Newmark-discretized near field at t_{n+1}. Yields (t, NewtonResult)."""
+    a = system.model.analysis
+    ig = system.integrator
+    set_initial_conditions(system)
+    r, _, _ = system.assemble(0.0)
+    yield 0.0, NewtonResult(0, float(np.linalg.norm(r[system.assembler.free])))
+    times = time_grid(a)
+    for t0, t1 in zip(times[:-1], times[1:]):
+        ig.h = t1 - t0
+        ig.frame_acceleration = system.frame.step(t0, ig.h, system.external_resultant)
+        try:
+            result = system.newton(t1, a.tolerance, a.max_iterations)
+        except SolverError as exc:
+            exc.time = t1
+            raise
+        ig.commit(system)
+        yield t1, result
+
+
 def simulate(model, output=None, progress=None):
     """Run the model's analysis; write results to `output` (HDF5) if given.
 
@@ -206,13 +339,15 @@ def simulate(model, output=None, progress=None):
     (the results file then holds every earlier step, status "failed")."""
     system = System(model)
     a = model.analysis
+    n = len(time_grid(a)) - 1
+    solve = solve_static if a.type == "static" else solve_dynamic
     writer = ResultsWriter(output, model, system.mesh) if output is not None else None
     try:
-        for k, (lam, res) in enumerate(solve_static(system)):
-            if writer and (k % a.output_every == 0 or k == a.steps):
-                writer.append(system.record(lam, res))
+        for k, (t, res) in enumerate(solve(system)):
+            if writer and (k % a.output_every == 0 or k == n):
+                writer.append(system.record(t, res))
             if progress:
-                progress(k, a.steps, lam, res)
+                progress(k, n, t, res)
     except SolverError as exc:
         if writer:
             writer.close("failed", exc.describe())
