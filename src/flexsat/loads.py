@@ -40,8 +40,11 @@ class LoadSet:
     def factors(self, t):
         return np.array([h(t) for h in self.histories])
 
+    def __post_init__(self):
+        self.fixed_T = self.fixed.T.tocsr()
+
     def fixed_vector(self, t):
-        return self.fixed.T @ self.factors(t)
+        return self.fixed_T @ self.factors(t)
 
 
 def _ramp(t):
