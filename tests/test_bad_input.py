@@ -92,6 +92,15 @@ def append(extra):
     return lambda text: text + extra
 
 
+def chain(*transforms):
+    """Apply the transformations in turn."""
+    def apply(text):
+        for t in transforms:
+            text = t(text)
+        return text
+    return apply
+
+
 def two_beams(*pairs):
     """BASE with a point `far` and a second beam tip -> far, then `pairs` substituted."""
     more = sub('tip = [10.0, 0.0, 0.0]\n', 'tip = [10.0, 0.0, 0.0]\nfar = [20.0, 0.0, 0.0]\n')
@@ -256,9 +265,19 @@ CASES = [
     ("clamp-in-floating-frame", sub('type = "static"\nsteps = 2',
                                     'type = "dynamic"\nt_end = 1.0\ndt = 0.1\n'
                                     'frame = "floating"'), "joints[1].type", "floating"),
-    ("orbit-not-supported",
+    ("orbit-in-static",
      append("\n[orbit]\nmu = 1.0\nposition = [1.0, 0, 0]\nvelocity = [0, 1.0, 0]\n"),
-     "orbit", "not supported"),
+     "orbit", "dynamic"),
+    ("kepler-with-loads",
+     chain(sub('type = "static"\nsteps = 2', 'type = "dynamic"\nt_end = 1.0\ndt = 0.1'),
+           sub('[[joints]]\ntype = "clamp"\nat = "root"\n', ''),
+           append("\n[orbit]\nmu = 1.0\nposition = [1.0, 0, 0]\nvelocity = [0, 1.0, 0]\n"
+                  'far_field = "kepler"\n')), "orbit.far_field", "load"),
+    ("orbit-inertial-frame",
+     chain(sub('type = "static"\nsteps = 2', 'type = "dynamic"\nt_end = 1.0\ndt = 0.1\n'
+               'frame = "inertial"'),
+           append("\n[orbit]\nmu = 1.0\nposition = [1.0, 0, 0]\nvelocity = [0, 1.0, 0]\n")),
+     "analysis.frame", "floating"),
     ("initial-in-static", append("\n[initial]\nvelocity = [1.0, 0, 0]\n"), "initial",
      "static"),
     ("floating-frame-static", sub("steps = 2", 'steps = 2\nframe = "floating"'),

@@ -57,7 +57,7 @@ def test_full_dynamic_tangent_matches_finite_differences():
     ig.v[...], ig.a[...] = rng.normal(size=system.d.shape), rng.normal(size=system.d.shape)
     for p in range(len(ig.qI)):
         ig.qI[p] = quat_mul(quat_exp(0.3 * rng.normal(size=3)), system.qI[p])
-    ig.WI[...], ig.AI[...] = rng.normal(size=ig.WI.shape), rng.normal(size=ig.AI.shape)
+    ig.WI[...], ig.aI[...] = rng.normal(size=ig.WI.shape), rng.normal(size=ig.aI.shape)
     ig.frame_acceleration = np.array([0.3, -0.1, 0.2])
     K, K_fd = tangent(system, 1.0), fd_tangent(system, 1.0)
     assert rel_err(K, K_fd) < 1e-6
@@ -263,3 +263,41 @@ def test_floating_frame_reproduces_the_inertial_run():
     Z = series(floating, "frame/position")
     assert np.allclose(xb - Z[:, None, :], series(floating, "beams/beam/relative_position"),
                        rtol=0, atol=1e-12)
+
+
+# ----------------------------------------------------------------------------- generalized-α
+def test_generalized_alpha_with_rho_one_is_newmark():
+    """ρ∞ = 1: α_m = α_f = ½, β = ¼, γ = ½, the trapezoidal Box 2 (THEORY §9.3)."""
+    _, newmark, _ = history(flying_beam(t_end=6.0))
+    _, alpha, _ = history(flying_beam(t_end=6.0, integrator="generalized-alpha", rho_inf=1.0))
+    x, y = series(newmark, "beams/beam/position"), series(alpha, "beams/beam/position")
+    assert np.abs(x - y).max() < 1e-10 * np.abs(x).max()
+
+
+def test_generalized_alpha_is_second_order():
+    def angular_momentum(dt):
+        model = accelerated_beam(dt, "consistent")
+        model.analysis.integrator, model.analysis.rho_inf = "generalized-alpha", 0.8
+        return history(model)[1][-1]["momentum/angular"]
+
+    reference = angular_momentum(0.1 / 64)
+    errors = np.array([np.linalg.norm(angular_momentum(dt) - reference)
+                       for dt in (0.1, 0.05, 0.025)])
+    observed = np.log2(errors[:-1] / errors[1:])
+    assert np.all(np.abs(observed - 2.0) < 0.2), observed
+
+
+def test_generalized_alpha_tangent_matches_finite_differences():
+    model = loads_model(DYNAMIC_FRAME + "".join(LOADS.values()))
+    model.analysis.integrator, model.analysis.rho_inf = "generalized-alpha", 0.6
+    system = System(model)
+    rng = np.random.default_rng(8)
+    randomize(system, rng)
+    ig = system.integrator
+    assert ig.alpha_m != 0 and ig.alpha_f != 0
+    ig.h = 0.1
+    for arr in (ig.v, ig.a, ig.acc, ig.WI, ig.aI, ig.AI):
+        arr[...] = rng.normal(size=arr.shape)
+    for p in range(len(ig.qI)):
+        ig.qI[p] = quat_mul(quat_exp(0.3 * rng.normal(size=3)), system.qI[p])
+    assert rel_err(tangent(system, 1.0), fd_tangent(system, 1.0)) < 1e-6

@@ -48,7 +48,11 @@ def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
                                ("velocity", 3), ("angular_velocity", 3)]:
                 assert g[key].shape == (nt, k, width), key
             assert np.allclose(np.linalg.norm(g["rotation"][()], axis=2), 1.0, atol=1e-14)
-            assert np.array_equal(g["position"][0], g["reference"][()])
+            # the reference configuration, moved rigidly onto its orbit if there is one
+            shift = g["position"][0] - g["reference"][()]
+            assert np.allclose(shift, shift[0], rtol=0, atol=1e-9 * np.abs(shift).max())
+            assert np.allclose(g["position"][()] - f["frame/position"][()][:, None, :],
+                               g["relative_position"][()], rtol=0, atol=1e-9)
         for point in f["points"]:
             assert f["points"][point]["position"].shape == (nt, 3)
 

@@ -4,14 +4,18 @@ Stiffness terms use one-point Gauss integration at the element midpoint (no shea
 exact pure bending). The stiffness point stores its rotation Λ_P and material curvature K_P,
 updated incrementally from interpolated spatial increments (THEORY §4.5), for which the
 tangent S + G of eqs. A.3–A.4 is the exact linearization. Element DOF order: (u1, θ1, u2, θ2).
+
+Both kernels run once per Newton iteration over all elements, so they work on scalars and on
+small scratch arrays allocated once per call: nothing is allocated inside the element loop.
 """
 
 import numpy as np
 from numba import njit
 
-from .rotations import cross, hat, quat_to_matrix, rotate_quat, tangent
+from .rotations import hat_into, quat_to_matrix_into, rotate_quat_inplace, tangent_transpose_apply
 
-_E3 = np.array([0.0, 0.0, 1.0])
+# Shape functions at the stiffness point (the midpoint): N_1 = N_2 = 1/2, N_I' = ∓1/L_e.
+_N_MID = 0.5
 
 
 @njit(cache=True)
@@ -20,58 +24,120 @@ def element_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, res, tan, strai
 
     Writes res (ne, 12), tan (ne, 12, 12), strain (ne, 6) = (Γ − Γ0, K − K0) and
     stress (ne, 6) = material resultants (N, M); returns the strain energy of each element.
+
+    The 12x12 tangent is written block by block, in closed form, instead of multiplying the
+    sparse 6x12 B and 9x12 Ψ. With c_n = Λ C_N Λ^T, c_m = Λ C_M Λ^T (the blocks of c, A.3), the
+    6x6 block of nodes I, J of L_e (B_I^T c B_J + Ψ_I^T 𝔹 Ψ_J) (A.1b, A.3, A.4a–c) is L_e times
+
+        uu:  N_I' N_J' c_n
+        uθ:  N_I' N_J (c_n hat(φ') − hat(n))
+        θu:  N_I N_J' (hat(φ')^T c_n + hat(n))
+        θθ:  N_I' N_J' c_m − N_I' N_J hat(m) + N_I N_J D,
+             D = hat(φ')^T c_n hat(φ') + n ⊗ φ' − (n·φ') 1
+
+    where the c_n, c_m terms are S and the hat(n), hat(m), n ⊗ φ' − (n·φ') 1 terms are G.
     """
     ne = length.shape[0]
     energy = np.empty(ne)
-    eye = np.eye(3)
-    dN = np.empty(2)
-    Nm = np.array([0.5, 0.5])
+    # scratch, reused by every element
+    Lam = np.empty((3, 3))  # Λ_P
+    dphi = np.empty(3)  # φ' at the midpoint
+    n = np.empty(3)  # spatial resultants n = Λ N, m = Λ M
+    m = np.empty(3)
+    cn = np.empty((3, 3))  # c_n = Λ C_N Λ^T
+    cm = np.empty((3, 3))  # c_m = Λ C_M Λ^T
+    hp = np.empty((3, 3))  # hat(φ')
+    hn = np.empty((3, 3))  # hat(n)
+    hm = np.empty((3, 3))  # hat(m)
+    cnh = np.empty((3, 3))  # c_n hat(φ')
+    D = np.empty((3, 3))  # hat(φ')^T c_n hat(φ') + n ⊗ φ' − (n·φ') 1
+    N_I = _N_MID  # N_I at the midpoint, the same for both nodes
     for e in range(ne):
         Le = length[e]
-        dN[0] = -1.0 / Le
-        dN[1] = 1.0 / Le
-        dphi = (d[conn_t[e, 1]] - d[conn_t[e, 0]]) / Le  # φ' at the midpoint
-        Lam = quat_to_matrix(qP[e])
-        gam = Lam.T @ dphi - _E3 - gamma0[e]  # Γ (Box 1), relative to the reference
-        kap = KP[e] - kappa0[e]
-        Nmat = C[e, :3] * gam  # N = C_N Γ, M = C_M K (eq. 2.4)
-        Mmat = C[e, 3:] * kap
-        n = Lam @ Nmat
-        m = Lam @ Mmat
-        strain[e, :3] = gam
-        strain[e, 3:] = kap
-        stress[e, :3] = Nmat
-        stress[e, 3:] = Mmat
-        energy[e] = 0.5 * Le * (gam @ Nmat + kap @ Mmat)
-        # residual Le B_I^T [n; m] = Le [N_I' n; N_I' m − N_I φ' × n]   (A.1a, A.1b)
-        pxn = cross(dphi, n)
-        for i in range(2):
+        dN = (-1.0 / Le, 1.0 / Le)  # N_I'
+        t0 = conn_t[e, 0]
+        t1 = conn_t[e, 1]
+        for k in range(3):
+            dphi[k] = (d[t1, k] - d[t0, k]) / Le
+        quat_to_matrix_into(qP[e], Lam)
+
+        # strains Γ = Λ^T φ' − E3 (Box 1) and K = K_P, relative to the reference (Γ0, K0);
+        # material resultants N = C_N Γ, M = C_M K (eq. 2.4)
+        en = 0.0
+        for k in range(3):
+            g = Lam[0, k] * dphi[0] + Lam[1, k] * dphi[1] + Lam[2, k] * dphi[2]
+            if k == 2:
+                g -= 1.0
+            g -= gamma0[e, k]
+            kap = KP[e, k] - kappa0[e, k]
+            Nk = C[e, k] * g
+            Mk = C[e, 3 + k] * kap
+            strain[e, k] = g
+            strain[e, 3 + k] = kap
+            stress[e, k] = Nk
+            stress[e, 3 + k] = Mk
+            en += g * Nk + kap * Mk
+        energy[e] = 0.5 * Le * en
+        for i in range(3):  # spatial resultants n = Λ N, m = Λ M
+            n[i] = 0.0
+            m[i] = 0.0
             for k in range(3):
-                res[e, 6 * i + k] = Le * dN[i] * n[k]
-                res[e, 6 * i + 3 + k] = Le * (dN[i] * m[k] - Nm[i] * pxn[k])
-        # material stiffness S = Le B^T c B, c = Π C Π^T   (A.3)
-        B = np.zeros((6, 12))
-        hp = hat(dphi)
+                n[i] += Lam[i, k] * stress[e, k]
+                m[i] += Lam[i, k] * stress[e, 3 + k]
+
+        # residual L_e B_I^T [n; m] = L_e [N_I' n; N_I' m − N_I φ' × n]   (A.1a, A.1b)
+        pxn0 = dphi[1] * n[2] - dphi[2] * n[1]
+        pxn1 = dphi[2] * n[0] - dphi[0] * n[2]
+        pxn2 = dphi[0] * n[1] - dphi[1] * n[0]
         for i in range(2):
-            B[0:3, 6 * i:6 * i + 3] = dN[i] * eye
-            B[0:3, 6 * i + 3:6 * i + 6] = Nm[i] * hp
-            B[3:6, 6 * i + 3:6 * i + 6] = dN[i] * eye
-        c = np.zeros((6, 6))
-        c[0:3, 0:3] = (Lam * C[e, :3]) @ Lam.T
-        c[3:6, 3:6] = (Lam * C[e, 3:]) @ Lam.T
-        # geometric stiffness G = Le Ψ^T 𝔹 Ψ   (A.4a–c)
-        Psi = np.zeros((9, 12))
-        for i in range(2):
-            Psi[0:3, 6 * i:6 * i + 3] = dN[i] * eye
-            Psi[3:6, 6 * i + 3:6 * i + 6] = dN[i] * eye
-            Psi[6:9, 6 * i + 3:6 * i + 6] = Nm[i] * eye
-        Bg = np.zeros((9, 9))
-        hn = hat(n)
-        Bg[0:3, 6:9] = -hn
-        Bg[3:6, 6:9] = -hat(m)
-        Bg[6:9, 0:3] = hn
-        Bg[6:9, 6:9] = np.outer(n, dphi) - (n @ dphi) * eye
-        tan[e] = Le * (B.T @ (c @ B) + Psi.T @ (Bg @ Psi))
+            res[e, 6 * i] = Le * dN[i] * n[0]
+            res[e, 6 * i + 1] = Le * dN[i] * n[1]
+            res[e, 6 * i + 2] = Le * dN[i] * n[2]
+            res[e, 6 * i + 3] = Le * (dN[i] * m[0] - N_I * pxn0)
+            res[e, 6 * i + 4] = Le * (dN[i] * m[1] - N_I * pxn1)
+            res[e, 6 * i + 5] = Le * (dN[i] * m[2] - N_I * pxn2)
+
+        # spatial elasticities c_n = Λ C_N Λ^T, c_m = Λ C_M Λ^T (the blocks of c, A.3)
+        for i in range(3):
+            for j in range(i, 3):
+                sn = 0.0
+                sm = 0.0
+                for k in range(3):
+                    sn += Lam[i, k] * C[e, k] * Lam[j, k]
+                    sm += Lam[i, k] * C[e, 3 + k] * Lam[j, k]
+                cn[i, j] = sn
+                cn[j, i] = sn
+                cm[i, j] = sm
+                cm[j, i] = sm
+        hat_into(dphi, hp)
+        hat_into(n, hn)
+        hat_into(m, hm)
+        for i in range(3):  # c_n hat(φ'), and below hat(φ')^T c_n = (c_n hat(φ'))^T
+            for j in range(3):
+                cnh[i, j] = cn[i, 0] * hp[0, j] + cn[i, 1] * hp[1, j] + cn[i, 2] * hp[2, j]
+        ndp = n[0] * dphi[0] + n[1] * dphi[1] + n[2] * dphi[2]
+        for i in range(3):  # D = hat(φ')^T (c_n hat(φ')) + n ⊗ φ' − (n·φ') 1
+            for j in range(3):
+                D[i, j] = (hp[0, i] * cnh[0, j] + hp[1, i] * cnh[1, j] + hp[2, i] * cnh[2, j]
+                           + n[i] * dphi[j])
+            D[i, i] -= ndp
+
+        # tangent S + G = L_e (B^T c B + Ψ^T 𝔹 Ψ), block (I, J) as in the docstring  (A.3, A.4)
+        for I in range(2):
+            for J in range(2):
+                w_dd = Le * dN[I] * dN[J]  # L_e N_I' N_J'
+                w_dn = Le * dN[I] * N_I  # L_e N_I' N_J
+                w_nd = Le * N_I * dN[J]  # L_e N_I N_J'
+                w_nn = Le * N_I * N_I  # L_e N_I N_J
+                r = 6 * I
+                c = 6 * J
+                for i in range(3):
+                    for j in range(3):
+                        tan[e, r + i, c + j] = w_dd * cn[i, j]
+                        tan[e, r + i, c + 3 + j] = w_dn * (cnh[i, j] - hn[i, j])
+                        tan[e, r + 3 + i, c + j] = w_nd * (cnh[j, i] + hn[i, j])
+                        tan[e, r + 3 + i, c + 3 + j] = (w_dd * cm[i, j] - w_dn * hm[i, j]
+                                                        + w_nn * D[i, j])
     return energy
 
 
@@ -81,22 +147,37 @@ def update_configuration(delta, n_trans, d, qR, qP, KP, qI, conn_r, length, ip_s
 
     d ← d + Δu at the translation slots; Λ ← exp[Δθ] Λ at the rotation slots, the stiffness
     points and the inertia points (interpolated increments); K_P ← K_P + Λ_P^T T(Δθ_P)^T Δθ_P'.
+    Rotations are quaternions, updated in place by the product q(Δθ) ∘ q (THEORY §1.6).
     """
+    # step 1: nodes, d_I ← d_I + Δu_I and Λ_I ← exp[Δθ_I^] Λ_I
     for s in range(d.shape[0]):
-        d[s] += delta[3 * s:3 * s + 3]
+        for k in range(3):
+            d[s, k] += delta[3 * s + k]
     off = 3 * n_trans
     for r in range(qR.shape[0]):
-        qR[r] = rotate_quat(delta[off + 3 * r:off + 3 * r + 3], qR[r])
+        a = off + 3 * r
+        rotate_quat_inplace(qR[r], delta[a], delta[a + 1], delta[a + 2])
+    # steps 2–3: stiffness points (midpoint, N_I = 1/2, N_I' = ∓1/L_e)
+    Lam = np.empty((3, 3))  # scratch for Λ_P (old)
     for e in range(length.shape[0]):
         a = off + 3 * conn_r[e, 0]
         b = off + 3 * conn_r[e, 1]
-        th1 = delta[a:a + 3]
-        th2 = delta[b:b + 3]
-        thP = 0.5 * (th1 + th2)
-        dthP = (th2 - th1) / length[e]
-        KP[e] += quat_to_matrix(qP[e]).T @ (tangent(thP).T @ dthP)
-        qP[e] = rotate_quat(thP, qP[e])
+        Le = length[e]
+        thP = (0.5 * (delta[a] + delta[b]), 0.5 * (delta[a + 1] + delta[b + 1]),
+               0.5 * (delta[a + 2] + delta[b + 2]))  # Δθ_P = Σ N_I Δθ_I
+        dthP = ((delta[b] - delta[a]) / Le, (delta[b + 1] - delta[a + 1]) / Le,
+                (delta[b + 2] - delta[a + 2]) / Le)  # Δθ_P' = Σ N_I' Δθ_I
+        w = tangent_transpose_apply(thP, dthP)  # T(Δθ_P)^T Δθ_P'
+        quat_to_matrix_into(qP[e], Lam)
+        for k in range(3):  # K_P ← K_P + Λ_P^T T^T Δθ_P', with the old Λ_P
+            KP[e, k] += Lam[0, k] * w[0] + Lam[1, k] * w[1] + Lam[2, k] * w[2]
+        rotate_quat_inplace(qP[e], thP[0], thP[1], thP[2])
+    # step 2: inertia points, Λ_P ← exp[Δθ(S_P)^] Λ_P with Δθ(S_P) = Σ N_I(S_P) Δθ_I
     for p in range(qI.shape[0]):
         a = off + 3 * ip_slot_r[p, 0]
         b = off + 3 * ip_slot_r[p, 1]
-        qI[p] = rotate_quat(ip_N[p, 0] * delta[a:a + 3] + ip_N[p, 1] * delta[b:b + 3], qI[p])
+        Na = ip_N[p, 0]
+        Nb = ip_N[p, 1]
+        rotate_quat_inplace(qI[p], Na * delta[a] + Nb * delta[b],
+                            Na * delta[a + 1] + Nb * delta[b + 1],
+                            Na * delta[a + 2] + Nb * delta[b + 2])

@@ -1,8 +1,10 @@
-"""The far field Z(t): origin of the rotationally fixed floating frame (THEORY §3.1, §4.1–4.2).
+"""The far field Z(t): origin of the rotationally fixed floating frame (THEORY §3.1, §3.3, §4.1–4.3).
 
-Without a central body, Z̈ = F(t)/M_tot (seed eq. 5.1): the floating frame follows the centre
-of mass. Z is integrated by classical RK4 with the rotations frozen at t_n (seed §4.1); the near
-field then takes Z̈_{n+1} = f_n(Z_{n+1}, t_{n+1}) as its frame acceleration (option B, §4.2).
+Z̈ = −μ Z/|Z|³ + F(t, Λ_n)/M_tot (seed eq. 3.6a; without a central body μ = 0 and the frame
+follows the centre of mass, eq. 5.1). Z is integrated by classical RK4 with the rotations frozen
+at t_n (seed §4.1), or by the exact two-body solution in universal variables when no other force
+acts (Remark 4.2). The near field, in tidal form, takes the non-gravitational part
+F(t_{n+1}, Λ_n)/M_tot of Z̈_{n+1} as its frame acceleration (option B of §4.2).
 """
 
 import numpy as np
@@ -20,28 +22,86 @@ def rk4_step(Z, V, t, h, accel):
     return Z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), V + h / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
 
 
-class FloatingFrame:
-    """Z, Ż of a floating frame that follows the centre of mass of a free structure."""
+def stumpff(z):
+    """Stumpff functions C(z), S(z), with their series near z = 0 (THEORY §4.3)."""
+    if abs(z) < 1e-6:
+        return 0.5 - z / 24 + z * z / 720, 1 / 6 - z / 120 + z * z / 5040
+    if z > 0:
+        s = np.sqrt(z)
+        return (1 - np.cos(s)) / z, (s - np.sin(s)) / s**3
+    s = np.sqrt(-z)
+    return (np.cosh(s) - 1) / -z, (np.sinh(s) - s) / s**3
 
-    def __init__(self, Z, V, total_mass):
+
+def kepler_step(r0, v0, dt, mu, tol=1e-13, max_iterations=50):
+    """Exact two-body propagation by universal variables (THEORY §4.3, Curtis Alg. 3.3/3.4)."""
+    rn = np.linalg.norm(r0)
+    vr = r0 @ v0 / rn
+    alpha = 2.0 / rn - (v0 @ v0) / mu
+    sq = np.sqrt(mu)
+    chi = sq * abs(alpha) * dt
+    for _ in range(max_iterations):
+        z = alpha * chi * chi
+        C, S = stumpff(z)
+        F = rn * vr / sq * chi * chi * C + (1 - alpha * rn) * chi**3 * S + rn * chi - sq * dt
+        dF = rn * vr / sq * chi * (1 - z * S) + (1 - alpha * rn) * chi * chi * C + rn
+        step = F / dF
+        chi -= step
+        if abs(step) <= tol * max(1.0, abs(chi)):
+            break
+    z = alpha * chi * chi
+    C, S = stumpff(z)
+    f = 1 - chi * chi / rn * C
+    g = dt - chi**3 / sq * S
+    r = f * r0 + g * v0
+    r_norm = np.linalg.norm(r)
+    fdot = sq / (r_norm * rn) * (alpha * chi**3 * S - chi)
+    gdot = 1 - chi * chi / r_norm * C
+    return r, fdot * r0 + gdot * v0
+
+
+class FloatingFrame:
+    """Z, Ż of the floating frame: it follows the centre of mass of a free structure, about a
+    central body of gravitational parameter mu (0: none)."""
+
+    def __init__(self, Z, V, total_mass, mu=0.0, method="rk4"):
         self.Z, self.V = np.array(Z, float), np.array(V, float)
-        self.total_mass = total_mass
+        self.total_mass, self.mu, self.method = total_mass, mu, method
+
+    def gravity(self, Z):
+        """Monopole acceleration −μ Z/|Z|³ (zero without a central body)."""
+        return -self.mu * Z / np.linalg.norm(Z) ** 3 if self.mu else np.zeros(3)
 
     def step(self, t, h, resultant):
-        """Advance over [t, t + h]; `resultant(t)` is the applied force resultant with the
-        rotations frozen at t. Returns Z̈ at t + h."""
+        """Advance over [t, t + h]; `resultant(s)` is the applied non-gravitational force with
+        the rotations frozen at t. Returns the non-gravitational part of Z̈ at t + h."""
 
-        def accel(_Z, s):
-            return resultant(s) / self.total_mass
+        def accel(Z, s):
+            return self.gravity(Z) + resultant(s) / self.total_mass
 
-        self.Z, self.V = rk4_step(self.Z, self.V, t, h, accel)
-        return accel(self.Z, t + h)
+        if self.method == "kepler":  # no applied force acts (checked with the model)
+            self.Z, self.V = kepler_step(self.Z, self.V, h, self.mu)
+        else:
+            self.Z, self.V = rk4_step(self.Z, self.V, t, h, accel)
+        return self.acceleration(t + h, resultant)
+
+    def acceleration(self, t, resultant):
+        """Non-gravitational part of Z̈ at t: the near field's frame acceleration."""
+        return resultant(t) / self.total_mass
+
+    def reposition(self, r, rdot):
+        """Move the origin onto the centre of mass (seed eq. 4.6a)."""
+        self.Z, self.V = self.Z + r, self.V + rdot
 
 
 class InertialFrame:
-    """Z ≡ 0: the near field is the whole motion."""
+    """Z ≡ 0: the near field is the whole motion (gravity, if any, then acts in full)."""
 
-    Z = V = np.zeros(3)
+    def __init__(self, mu=0.0):
+        self.Z, self.V, self.mu = np.zeros(3), np.zeros(3), mu
 
     def step(self, t, h, resultant):
+        return np.zeros(3)
+
+    def acceleration(self, t, resultant):
         return np.zeros(3)

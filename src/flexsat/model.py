@@ -136,10 +136,15 @@ SCHEMA = {
                      choices=("inertial", "floating")),
         "t_end": Key("float", "Final time (dynamic).", positive=True),
         "dt": Key("float", "Time step (dynamic).", positive=True),
-        "integrator": Key("choice", "Time integrator.", default="newmark",
-                          choices=("newmark",)),
+        "integrator": Key("choice", "Time integrator: the seed's Newmark on SO(3) (Box 2), or "
+                          "its Lie-group generalized-alpha extension (second order, damps the "
+                          "unresolved high frequencies).", default="newmark",
+                          choices=("newmark", "generalized-alpha")),
         "beta": Key("float", "Newmark beta.", default=0.25, positive=True),
         "gamma": Key("float", "Newmark gamma.", default=0.5, positive=True),
+        "rho_inf": Key("float", "Generalized-alpha: spectral radius at infinite frequency, "
+                       "0 (most dissipative) to 1 (no dissipation: Newmark's trapezoidal "
+                       "rule).", default=0.9, nonnegative=True),
         "initial_accelerations": Key("choice", "Initial accelerations.",
                                      default="consistent", choices=("consistent", "zero")),
         "tolerance": Key("float", "Newton tolerance relative to the first residual of a step.",
@@ -216,6 +221,7 @@ class Analysis:
     integrator: str = "newmark"
     beta: float = 0.25
     gamma: float = 0.5
+    rho_inf: float = 0.9
     initial_accelerations: str = "consistent"
     tolerance: float = 1.0e-8
     max_iterations: int = 25
@@ -451,7 +457,8 @@ def _tname(v):
 
 
 # --------------------------------------------------------------------------- checks
-DYNAMIC_ONLY = {"t_end", "dt", "integrator", "beta", "gamma", "initial_accelerations"}
+DYNAMIC_ONLY = {"t_end", "dt", "integrator", "beta", "gamma", "rho_inf",
+                "initial_accelerations"}
 GEOMETRY_TOL = 1.0e-9  # relative: coincident points, zero length, collinear centres
 
 
@@ -584,17 +591,34 @@ def _check_load(m, ld, where):
 
 def _check_analysis(m):
     a = m.analysis
-    if m.orbit is not None:
-        raise ModelError("orbit", "central-body gravity is not supported yet in this version")
     if a.max_iterations > MAX_ITERATIONS:
         raise ModelError("analysis.max_iterations", f"must not exceed {MAX_ITERATIONS}")
+    if m.orbit is not None:
+        _check_orbit(m, a)
     if a.frame is None:
-        a.frame = "inertial"
+        a.frame = "floating" if m.orbit is not None else "inertial"
     supports = [j for j in m.joints if j.type in ("clamp", "pin")]
     if a.type == "static":
         _check_static(m, a, supports)
     else:
         _check_dynamic(m, a, supports)
+
+
+def _check_orbit(m, a):
+    o = m.orbit
+    if a.type == "static":
+        raise ModelError("orbit", "an orbit needs a dynamic analysis")
+    if a.frame == "inertial":
+        raise ModelError("analysis.frame", "with [orbit] the analysis is always in the floating "
+                                           "frame")
+    if np.linalg.norm(o["position"]) == 0:
+        raise ModelError("orbit.position", "the centre of mass cannot be at the central body")
+    if m.initial is not None and "velocity" in m.initial and np.any(m.initial["velocity"]):
+        raise ModelError("initial.velocity", "with [orbit] the velocity of the centre of mass "
+                                             "is orbit.velocity")
+    if o["far_field"] == "kepler" and m.loads:
+        raise ModelError("orbit.far_field", "'kepler' is the exact two-body orbit: it allows no "
+                         "applied load (use 'rk4')")
 
 
 def _check_static(m, a, supports):
@@ -619,6 +643,14 @@ def _check_dynamic(m, a, supports):
     if "steps" in a.given:
         raise ModelError("analysis.steps", "is a key of a static analysis; a dynamic analysis "
                                            "takes t_end and dt")
+    if a.integrator == "newmark" and "rho_inf" in a.given:
+        raise ModelError("analysis.rho_inf", "is a key of integrator = 'generalized-alpha'")
+    if a.integrator == "generalized-alpha":
+        for key in sorted(a.given & {"beta", "gamma"}):
+            raise ModelError(f"analysis.{key}", "generalized-alpha derives beta and gamma from "
+                                                "rho_inf")
+        if a.rho_inf > 1:
+            raise ModelError("analysis.rho_inf", f"must be between 0 and 1, got {a.rho_inf}")
     if a.dt > a.t_end:
         raise ModelError("analysis.dt", f"must not exceed t_end = {a.t_end:g}")
     if a.t_end / a.dt > MAX_STEPS:

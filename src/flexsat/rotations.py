@@ -183,6 +183,95 @@ def rotate_quat(dtheta, q):
     return quat_normalize(quat_mul(quat_exp(dtheta), q))
 
 
+
+# ---------------------------------------------------------------------------------------------
+# Allocation-free variants for the element and update loops (element.py). They do the same
+# arithmetic as the functions above, but write into caller-owned arrays or return tuples.
+
+
+@njit(cache=True)
+def hat_into(v, out):
+    """out ← hat(v) (eq. 2.2), without allocating."""
+    out[0, 0] = 0.0
+    out[0, 1] = -v[2]
+    out[0, 2] = v[1]
+    out[1, 0] = v[2]
+    out[1, 1] = 0.0
+    out[1, 2] = -v[0]
+    out[2, 0] = -v[1]
+    out[2, 1] = v[0]
+    out[2, 2] = 0.0
+
+
+@njit(cache=True)
+def quat_to_matrix_into(q, out):
+    """out ← Λ(q) = (w² − v·v) 1 + 2 v⊗v + 2 w v^ (THEORY §1.6), as quat_to_matrix."""
+    x, y, z, w = q[0], q[1], q[2], q[3]
+    a = w * w - (x * x + y * y + z * z)
+    tw = 2.0 * w
+    out[0, 0] = a + 2.0 * x * x
+    out[1, 1] = a + 2.0 * y * y
+    out[2, 2] = a + 2.0 * z * z
+    out[0, 1] = 2.0 * x * y - tw * z
+    out[1, 0] = 2.0 * y * x + tw * z
+    out[0, 2] = 2.0 * x * z + tw * y
+    out[2, 0] = 2.0 * z * x - tw * y
+    out[1, 2] = 2.0 * y * z - tw * x
+    out[2, 1] = 2.0 * z * y + tw * x
+
+
+@njit(cache=True)
+def rotate_quat_inplace(q, tx, ty, tz):
+    """q ← exp[Δθ^] q, renormalized, with Δθ = (tx, ty, tz): rotate_quat without temporaries
+    (quat_exp, quat_mul and quat_normalize written out, THEORY §1.3, §1.6)."""
+    t = np.sqrt(tx * tx + ty * ty + tz * tz)
+    s = 0.5 * _sinc_half(t)
+    px, py, pz, pw = s * tx, s * ty, s * tz, np.cos(0.5 * t)  # quaternion of exp[Δθ^]
+    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
+    rx = pw * qx + qw * px + py * qz - pz * qy  # (p0 q0 − p·q, p0 q + q0 p + p × q)
+    ry = pw * qy + qw * py + pz * qx - px * qz
+    rz = pw * qz + qw * pz + px * qy - py * qx
+    rw = pw * qw - px * qx - py * qy - pz * qz
+    norm = np.sqrt(rx * rx + ry * ry + rz * rz + rw * rw)
+    q[0] = rx / norm
+    q[1] = ry / norm
+    q[2] = rz / norm
+    q[3] = rw / norm
+
+
+@njit(cache=True)
+def tangent_coefficients(t):
+    """b = s²/2 and c = (θ − sin θ)/θ³ of T(θ) = 1 + b θ^ + c θ^² at t = |θ|, with the same
+    series as tangent() (THEORY §1.5)."""
+    s = _sinc_half(t)
+    b = 0.5 * s * s
+    if t < _SERIES_T:
+        t2 = t * t
+        c = 1.0 / 6.0 + t2 * (
+            -1.0 / 120.0 + t2 * (1.0 / 5040.0 + t2 * (-1.0 / 362880.0 + t2 / 39916800.0))
+        )
+    else:
+        c = (t - np.sin(t)) / t**3
+    return b, c
+
+
+@njit(cache=True)
+def cross3(a, b):
+    """a × b for 3-tuples (no allocation)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True)
+def tangent_transpose_apply(theta, v):
+    """T(θ)^T v = v − b θ × v + c θ × (θ × v) for 3-tuples, without forming T (THEORY §1.5)."""
+    b, c = tangent_coefficients(np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2))
+    tv = cross3(theta, v)
+    ttv = cross3(theta, tv)
+    return (v[0] - b * tv[0] + c * ttv[0],
+            v[1] - b * tv[1] + c * ttv[1],
+            v[2] - b * tv[2] + c * ttv[2])
+
+
 def quats_to_matrices(q):
     """(n, 4) quaternions to (n, 3, 3) matrices, vectorized (for post-processing)."""
     q = np.asarray(q, dtype=float)

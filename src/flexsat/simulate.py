@@ -14,7 +14,8 @@ import numpy as np
 from .assembly import Assembler, SingularTangent
 from .element import element_forces, update_configuration
 from .farfield import FloatingFrame, InertialFrame
-from .integrators import Newmark
+from .gravity import EXACT, FULL, TAYLOR2, gravity_forces
+from .integrators import Integrator, generalized_alpha
 from .loads import build_loads, distributed_follower, point_follower
 from .mesh import build_mesh
 from .results import ResultsWriter
@@ -70,10 +71,20 @@ class System:
         self.res_df = np.zeros((len(ls.df_elem), 12))
         self.tan_df = np.zeros((len(ls.df_elem), 2, 2, 2, 3, 3))
         a = model.analysis
-        self.integrator = Newmark(self, a.beta, a.gamma) if a.type == "dynamic" else None
+        self.integrator = None
+        if a.type == "dynamic":
+            if a.integrator == "newmark":
+                self.integrator = Integrator(self, a.beta, a.gamma)
+            else:
+                alpha_m, alpha_f, beta, gamma = generalized_alpha(a.rho_inf)
+                self.integrator = Integrator(self, beta, gamma, alpha_m, alpha_f)
         self.frame = InertialFrame()
+        orbit = model.orbit
+        self.gravity_law = None if orbit is None else FULL if a.frame == "inertial" else \
+            {"taylor2": TAYLOR2, "exact": EXACT}[orbit["gravity"]]
         self._build_pattern()
-        self.energy = 0.0
+        self.energy = self.potential = 0.0
+        self.repositionings = 0
 
     def _build_pattern(self):
         m, ls = self.mesh, self.loads
@@ -91,9 +102,13 @@ class System:
                                 (len(df_dofs), 2, 2, 2, 3, 3))]
         self.n_static_values = sum(r.size for r in rows)
         if self.integrator is not None:
-            inertia_rows, inertia_cols = Newmark.pattern(m)
+            inertia_rows, inertia_cols = Integrator.pattern(m)
+            self.n_inertia_values = sum(r.size for r in inertia_rows)
             rows += inertia_rows
             cols += inertia_cols
+            if self.gravity_law is not None:  # translational blocks of the inertia points
+                rows.append(inertia_rows[0])
+                cols.append(inertia_cols[0])
         self.assembler = Assembler(m.n_dofs, m.fixed,
                                    np.concatenate([r.ravel() for r in rows]),
                                    np.concatenate([c.ravel() for c in cols]))
@@ -122,13 +137,31 @@ class System:
         force_scale = max(np.linalg.norm(r_int), np.linalg.norm(f_ext), np.linalg.norm(r))
         if self.integrator is not None:
             if self.integrator.h is None:  # no step under way (initial accelerations)
-                values.append(np.zeros(self.assembler.position.size - self.n_static_values))
+                values.append(np.zeros(self.n_inertia_values))
             else:
                 r_inertia, v_inertia = self.integrator.inertia(self)
                 r += r_inertia
                 values.append(v_inertia)
                 force_scale = max(force_scale, np.linalg.norm(r_inertia))
+        if self.gravity_law is not None:
+            r_g, v_g = self.gravity()
+            r += r_g
+            values.append(v_g)
         return r, np.concatenate(values), force_scale
+
+    def gravity(self):
+        """Residual −Σ N_I f_g and load stiffness N_I N_J K_g of gravity at the inertia points
+        (tidal form in the floating frame, THEORY §3.5, §4.6)."""
+        m = self.mesh
+        ip = m.inertia
+        x = np.einsum("pi,pij->pj", ip.N, self.d[ip.slot_t])
+        f, K = np.empty((len(ip), 3)), np.empty((len(ip), 3, 3))
+        self.potential = gravity_forces(x, self.frame.Z, self.model.orbit["mu"],
+                                        ip.weight * ip.rhoA, self.gravity_law, f, K)
+        r = -np.bincount(m.dofs_t(ip.slot_t).ravel(), (ip.N[:, :, None] * f[:, None, :]).ravel(),
+                         minlength=m.n_dofs)
+        blocks = ip.N[:, :, None, None, None] * ip.N[:, None, :, None, None] * K[:, None, None]
+        return r, blocks.ravel()
 
     def external_resultant(self, t):
         """Resultant of the applied forces at t in the current configuration (seed eq. 3.6a:
@@ -168,7 +201,7 @@ class System:
         residual is at round-off, or the increment is at round-off and ‖P‖ stopped falling."""
         free = self.assembler.free
         history = []
-        position_scale = max(1.0, float(np.abs(self.mesh.X).max()))
+        position_scale = max(1.0, float(np.abs(self.d).max()))
         step = np.inf
         for it in range(max_iterations + 1):
             r, values, force_scale = self.assemble(t)
@@ -213,7 +246,7 @@ class System:
         w = zero[:m.n_rot] if ig is None else np.einsum(
             "rij,rj->ri", _matrices(self.qR), ig.WR)  # spatial w at the rotation slots
         out = {"time": t, "frame/position": Z, "frame/velocity": V,
-               "energy/strain": self.energy, "energy/potential": 0.0,
+               "energy/strain": self.energy, "energy/potential": self.potential,
                "solver/iterations": newton.iterations, "solver/residual": newton.residual}
         # kinetic energy and momenta by the inertia quadrature (THEORY §2.5)
         mass = ip.weight * ip.rhoA
@@ -271,34 +304,44 @@ def time_grid(analysis):
 
 def set_initial_conditions(system):
     """Initial velocities (rigid motion about the centre of mass), the floating frame, and the
-    initial accelerations: consistent, M⁰ [a; α] = −P(a = 0, A = 0) (THEORY §4.14), or zero."""
+    initial accelerations: consistent, M⁰ [a; α] = −P(a = 0, A = 0) (THEORY §4.14), or zero.
+
+    With [orbit] the centre of mass is placed at Z(0) with velocity Ż(0); in the floating frame
+    the near field starts as the reference configuration about its centre of mass."""
     model, m, ig = system.model, system.mesh, system.integrator
     ip = m.inertia
-    initial = model.initial or {}
-    v0 = np.asarray(initial.get("velocity", np.zeros(3)), float)
+    initial, orbit = model.initial or {}, model.orbit
     w0 = np.asarray(initial.get("angular_velocity", np.zeros(3)), float)
+    v0 = np.asarray(orbit["velocity"] if orbit else initial.get("velocity", np.zeros(3)), float)
     mass = ip.weight * ip.rhoA
     x_ip = np.einsum("pi,pij->pj", ip.N, system.d[ip.slot_t])
     centre = mass @ x_ip / mass.sum()
+    Z0 = np.asarray(orbit["position"], float) if orbit else centre
     ig.v[...] = np.cross(w0, system.d - centre)
+    mu = orbit["mu"] if orbit else 0.0
     if model.analysis.frame == "floating":
-        system.frame = FloatingFrame(centre, v0, mass.sum())
+        system.frame = FloatingFrame(Z0, v0, mass.sum(), mu,
+                                     orbit["far_field"] if orbit else "rk4")
         system.d -= centre
-        ig.d[...] = system.d
-    else:
+    else:  # the whole motion in the near field (with an orbit: absolute positions ~ |Z|)
+        system.frame = InertialFrame(mu)
+        system.d += Z0 - centre
         ig.v += v0
+    ig.d[...] = system.d
     for p in range(len(ip)):
         ig.WI[p] = quat_to_matrix(system.qI[p]).T @ w0
     ig.WR[...] = w0  # the slots' rotations from the reference are the identity at t = 0
     if model.analysis.initial_accelerations == "zero":
         return
-    frame_acc = system.frame.step(0.0, 0.0, system.external_resultant)  # Z̈(0), Z unchanged
-    ig.frame_acceleration = frame_acc
+    ig.frame_acceleration = system.frame.acceleration(0.0, system.external_resultant)
     r, _, _ = system.assemble(0.0)
     r += np.bincount(m.dofs_t(np.arange(m.n_trans)).ravel(),
-                     np.outer(m.lumped_mass(), frame_acc).ravel(), minlength=m.n_dofs)
+                     np.outer(m.lumped_mass(), ig.frame_acceleration).ravel(),
+                     minlength=m.n_dofs)
     r += ig.gyroscopic(system)
-    values = np.concatenate([np.zeros(system.n_static_values), ig.mass_values(system)])
+    values = np.zeros(system.assembler.keep.size)
+    mass_values = ig.mass_values(system)
+    values[system.n_static_values:system.n_static_values + mass_values.size] = mass_values
     free = system.assembler.free
     try:
         x = np.zeros(m.n_dofs)
@@ -311,6 +354,30 @@ def set_initial_conditions(system):
                                  x[3 * m.n_trans:].reshape(-1, 3))
 
 
+REPOSITION_TOLERANCE = 1e-3  # of the structure's size: |r| beyond this re-centres the frame
+
+
+def centre_offset(system):
+    """r and ṙ: centre of mass of the near field relative to the frame origin (eqs. 4.5a,b)."""
+    m, ig = system.mesh, system.integrator
+    mass = m.lumped_mass()
+    return mass @ system.d / mass.sum(), mass @ ig.v / mass.sum()
+
+
+def reposition(system):
+    """Re-centre the floating frame on the centre of mass (seed §4.3, THEORY §5): Z += r,
+    Ż += ṙ; the near field shifts by −r, −ṙ; its acceleration by −[g(Z + r) − g(Z)], so that
+    every inertial position, velocity and acceleration is unchanged. Rotations unchanged."""
+    ig, frame = system.integrator, system.frame
+    r, rdot = centre_offset(system)
+    g_old = frame.gravity(frame.Z)
+    frame.reposition(r, rdot)
+    system.d -= r
+    ig.d -= r
+    ig.v -= rdot
+    ig.a -= frame.gravity(frame.Z) - g_old
+
+
 def solve_dynamic(system):
     """Time stepping (THEORY §4.13): far field by RK4 with the rotations frozen at t_n, then
     Newton on the Newmark-discretized near field at t_{n+1}. Yields (t, NewtonResult)."""
@@ -320,6 +387,9 @@ def solve_dynamic(system):
     r, _, _ = system.assemble(0.0)
     yield 0.0, NewtonResult(0, float(np.linalg.norm(r[system.assembler.free])))
     times = time_grid(a)
+    orbit = system.model.orbit
+    auto = orbit is not None and orbit["reposition"] == "auto" and a.frame == "floating"
+    size = np.ptp(system.mesh.X, axis=0).max()
     for t0, t1 in zip(times[:-1], times[1:]):
         ig.h = t1 - t0
         ig.frame_acceleration = system.frame.step(t0, ig.h, system.external_resultant)
@@ -329,6 +399,9 @@ def solve_dynamic(system):
             exc.time = t1
             raise
         ig.commit(system)
+        if auto and np.linalg.norm(centre_offset(system)[0]) > REPOSITION_TOLERANCE * size:
+            reposition(system)
+            system.repositionings += 1
         yield t1, result
 
 

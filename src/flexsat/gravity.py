@@ -1,0 +1,58 @@
+"""Gravity of a central body on the near field (THEORY §3.2, §3.5, §4.6).
+
+The near field is loaded in the *tidal form*: the monopole μ/R² p, common to the far field and
+every point, cancels against the gravity part of A_ρ Z̈ and is left out of both (§3.5). What
+remains is, at a point x = φ^Z relative to the frame origin Z (R = |Z|, p = Z/R):
+
+* ``taylor2`` — the ε¹ and ε² terms of the seed's expansion [3.8], with the load stiffness
+  (A_ρ μ/R³) H(x) of [4.2]; H is symmetric (the truncated force is a gradient), which corrects
+  the seed's claim that it is not (THEORY §10);
+* ``exact`` — Battin's cancellation-free form of the exact tidal force,
+  (A_ρ μ/R³)[f(q)(Z + x) − x], with the exact stiffness A_ρ μ (1/r³ − 3 r⊗r/r⁵), r = Z + x.
+
+With the inertial frame (Z ≡ 0) the exact point law −A_ρ μ x/|x|³ acts in full. Gravity acts at
+the inertia points (two Gauss points per element and the concentrated masses).
+"""
+
+import numpy as np
+from numba import njit
+
+TAYLOR2, EXACT, FULL = 0, 1, 2  # tidal expansion, tidal exact (Battin), full point law
+
+
+@njit(cache=True)
+def battin_f(q):
+    """f(q) = 1 − (1 + q)^(−3/2) without cancellation (THEORY §3.5)."""
+    s = (1.0 + q) ** 1.5
+    return q * (3.0 + 3.0 * q + q * q) / (s * (1.0 + s))
+
+
+@njit(cache=True)
+def gravity_forces(x, Z, mu, mass, law, force, stiffness):
+    """Gravity force on each point (force (n, 3)) and its load stiffness −∂f/∂x
+    (stiffness (n, 3, 3)); returns the potential energy −Σ m μ/|Z + x| (THEORY §2.5)."""
+    R = np.sqrt(Z @ Z)
+    potential = 0.0
+    eye = np.eye(3)
+    for k in range(x.shape[0]):
+        xk = x[k]
+        r = Z + xk
+        rn = np.sqrt(r @ r)
+        potential -= mass[k] * mu / rn
+        if law == TAYLOR2:
+            p = Z / R
+            px = p @ xk
+            c = mass[k] * mu / R**3
+            force[k] = -c * (xk - 3.0 * px * p + (7.5 * px * px * p - 1.5 * (xk @ xk) * p
+                                                  - 3.0 * px * xk) / R)  # eq. 3.8, tidal
+            H = (1.0 - 3.0 * px / R) * eye - 3.0 * np.outer(p, p) + (3.0 / R) * (
+                5.0 * px * np.outer(p, p) - np.outer(p, xk) - np.outer(xk, p))  # eq. 4.2
+            stiffness[k] = c * H
+        else:
+            if law == EXACT:
+                q = xk @ (xk + 2.0 * Z) / (R * R)
+                force[k] = mass[k] * mu / R**3 * (battin_f(q) * r - xk)
+            else:
+                force[k] = -mass[k] * mu * r / rn**3
+            stiffness[k] = mass[k] * mu * (eye / rn**3 - 3.0 * np.outer(r, r) / rn**5)
+    return potential

@@ -1,0 +1,211 @@
+"""Satellite dynamics: central gravity, far field, libration, repositioning (THEORY §3–5,
+§8.14–8.17)."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from flexsat import load_model
+from flexsat.farfield import FloatingFrame, kepler_step, rk4_step
+from flexsat.gravity import EXACT, FULL, TAYLOR2, gravity_forces
+from flexsat.simulate import System, reposition, set_initial_conditions, solve_dynamic
+
+from helpers import EXAMPLES, fd_tangent, randomize, rel_err
+
+MU, R1 = 3.984e14, 7.0e6
+N1 = np.sqrt(MU / R1**3)  # orbital rate of the lower orbit
+
+
+def satellite(**analysis):
+    model = load_model(EXAMPLES / "satellite-libration.toml")
+    for key, value in analysis.items():
+        setattr(model.analysis, key, value)
+    return model
+
+
+def libration_angle(system):
+    """Signed angle about e3 from the local vertical Z/|Z| to the beam axis (THEORY §7.3)."""
+    axis = system.d[system.mesh.beams["beam"].slot_t[-1]] - \
+        system.d[system.mesh.beams["beam"].slot_t[0]]
+    p = system.frame.Z / np.linalg.norm(system.frame.Z)
+    return np.arctan2(np.cross(p, axis)[2], p @ axis)
+
+
+def libration_ode(t_end):
+    """The rigid-rod libration equation 5.4, λ(0) = π/4, λ̇(0) = −|Ż|/|Z|."""
+    return solve_ivp(lambda t, y: [y[1], -1.5 * N1**2 * np.sin(2 * y[0])], [0, t_end],
+                     [np.pi / 4, -7544.1557 / R1], rtol=1e-12, atol=1e-14, dense_output=True)
+
+
+# ----------------------------------------------------------------------------- gravity
+@pytest.mark.parametrize("law", ["taylor2", "exact"])
+def test_gravity_load_stiffness_is_symmetric_and_consistent(law):
+    model = satellite()
+    model.orbit["gravity"] = law
+    system = System(model)
+    set_initial_conditions(system)
+    randomize(system, np.random.default_rng(3), translation=2.0, rotation=0.3)
+    K_fd = fd_tangent(system, 0.0, residual=lambda: system.gravity()[0], eps=1e-2)
+    values = np.zeros(system.assembler.keep.size)
+    grav = system.gravity()[1]
+    values[-grav.size:] = grav
+    K = system.assembler.matrix(values).toarray()
+    assert rel_err(K, K_fd) < 1e-6
+    assert np.abs(K - K.T).max() <= 1e-14 * np.abs(K).max()  # THEORY §4.6: the seed's error
+
+
+def tidal(law, x, Z=np.array([R1, 0.0, 0.0])):
+    f, K = np.empty_like(x), np.empty((len(x), 3, 3))
+    gravity_forces(x, Z, MU, np.ones(len(x)), law, f, K)
+    return f
+
+
+def test_taylor2_error_is_third_order_in_size():
+    """|taylor2 − exact| relative to the monopole falls like ε³ as the structure shrinks."""
+    x0 = np.array([[50.0, 50.0, 0.0], [-30.0, 20.0, 40.0], [10.0, -70.0, 5.0]]) * 1000.0
+    errors = [np.abs(tidal(TAYLOR2, s * x0) - tidal(EXACT, s * x0)).max() / (MU / R1**2)
+              for s in (1.0, 0.5, 0.25)]
+    orders = np.log2(np.array(errors[:-1]) / errors[1:])
+    assert np.all(np.abs(orders - 3.0) < 0.05), orders
+
+
+def test_battin_form_matches_the_exact_law():
+    """The cancellation-free tidal force equals −μ(Z + x)/|Z + x|³ + μZ/R³ (extended precision)."""
+    x = np.array([[50.0, 50.0, 0.0], [-30.0, 20.0, 40.0]])
+    Z = np.array([R1, 0.0, 0.0])
+    xl, Zl = x.astype(np.longdouble), Z.astype(np.longdouble)
+    r = Zl + xl
+    exact = -MU * r / np.linalg.norm(r, axis=1)[:, None] ** 3 + MU * Zl / np.linalg.norm(Zl) ** 3
+    scale = np.abs(exact).max()
+    assert np.abs(tidal(EXACT, x) - exact.astype(float)).max() < 1e-12 * scale
+    # the full law in double precision loses those digits to cancellation
+    full = tidal(FULL, Z + x) + MU * Z / R1**3
+    assert np.abs(full - exact.astype(float)).max() > 1e-9 * scale
+
+
+# ----------------------------------------------------------------------------- far field
+def orbit_rk4(h, t_end):
+    Z, V = np.array([R1, 0.0, 0.0]), np.array([0.0, 7544.1557, 0.0])
+    for k in range(int(round(t_end / h))):
+        Z, V = rk4_step(Z, V, k * h, h, lambda z, t: -MU * z / np.linalg.norm(z) ** 3)
+    return Z
+
+
+def test_rk4_far_field_converges_to_kepler_at_fourth_order():
+    period = 2 * np.pi * np.sqrt(R1**3 / MU)
+    Zk, _ = kepler_step(np.array([R1, 0.0, 0.0]), np.array([0.0, 7544.1557, 0.0]), 5830.0, MU)
+    errors = [np.linalg.norm(orbit_rk4(5830.0 / n, 5830.0) - Zk) for n in (116, 232, 464)]
+    orders = np.log2(np.array(errors[:-1]) / errors[1:])
+    assert np.all(np.abs(orders - 4.0) < 0.3), orders
+    assert period == pytest.approx(5830.0, abs=1.0)
+
+
+def test_circular_orbit_period_and_radius():
+    """Kepler and RK4 (h = 10 s): the circular orbit closes after 5830 ± 1 s, radius constant."""
+    frame = FloatingFrame([R1, 0.0, 0.0], [0.0, 7544.1557, 0.0], 1.0, MU, "rk4")
+    radii, angles = [], []
+    for k in range(600):
+        frame.step(10.0 * k, 10.0, lambda t: np.zeros(3))
+        radii.append(np.linalg.norm(frame.Z))
+        angles.append(np.unwrap([0.0, np.arctan2(frame.Z[1], frame.Z[0])])[1])
+    angles = np.unwrap(angles)
+    period = np.interp(2 * np.pi, angles, 10.0 * np.arange(1, 601))
+    assert period == pytest.approx(5830.0, abs=1.0)
+    assert np.ptp(radii) < 1e-7 * R1
+    Z, V = kepler_step(np.array([R1, 0.0, 0.0]), np.array([0.0, 7544.1557, 0.0]), period, MU)
+    assert np.linalg.norm(Z - [R1, 0.0, 0.0]) < 1e-3 * R1 * 1e-3
+
+
+# ----------------------------------------------------------------------------- libration
+def run_libration(model, every=1):
+    system = System(model)
+    times, angles = [], []
+    for k, (t, _) in enumerate(solve_dynamic(system)):
+        if k % every == 0:
+            times.append(t)
+            angles.append(libration_angle(system))
+    return np.array(times), np.array(angles), system
+
+
+def test_libration_follows_the_rigid_rod_equation():
+    """dt = 10 s, two orbits: λ(t) within 0.5° of ODE 5.4, amplitude 65.9°. (With the
+    trapezoidal rule this run diverges after ~1.2 orbits: see the next test.)"""
+    t, lam, _ = run_libration(satellite(integrator="generalized-alpha"))
+    ode = libration_ode(t[-1])
+    error = np.degrees(np.abs(lam - ode.sol(t)[0]))
+    assert error.max() < 0.5
+    assert np.degrees(np.abs(lam).max()) == pytest.approx(np.degrees(0.5 * np.arccos(-2 / 3)),
+                                                          abs=0.5)
+
+
+def test_trapezoidal_rule_loses_the_stiff_satellite():
+    """Newmark's trapezoidal rule (β = ¼, γ = ½) keeps λ(t) to 0.06° for an orbit, then the
+    unresolved axial mode (h ω ≈ 2000) grows until Newton fails near 7200 s (THEORY §9.2);
+    generalized-α (ρ∞ = 0.9) damps it (previous test)."""
+    from flexsat.simulate import SolverError
+
+    system = System(satellite(t_end=8000.0, integrator="newmark"))
+    angles, times = [], []
+    with pytest.raises(SolverError):
+        for t, _ in solve_dynamic(system):
+            times.append(t)
+            angles.append(libration_angle(system))
+    times = np.array(times)
+    one_orbit = times <= 5830.0
+    ode = libration_ode(times[-1])
+    assert np.degrees(np.abs(np.array(angles)[one_orbit] - ode.sol(times[one_orbit])[0])).max() \
+        < 0.1
+    assert 5830.0 < times[-1] < 8000.0
+
+
+def test_zero_initial_accelerations_are_less_accurate():
+    """THEORY §4.14: the seed's zero initial accelerations are inconsistent with the gravity
+    gradient and cost accuracy."""
+    errors = {}
+    for mode in ("consistent", "zero"):
+        t, lam, _ = run_libration(satellite(integrator="generalized-alpha", t_end=5830.0,
+                                            dt=25.0, initial_accelerations=mode))
+        errors[mode] = np.degrees(np.abs(lam - libration_ode(t[-1]).sol(t)[0])).max()
+    assert errors["zero"] > 3 * errors["consistent"]
+
+
+# ----------------------------------------------------------------------------- frames
+def axial_strain(model, steps=30):
+    system = System(model)
+    for k, _ in zip(range(steps + 1), solve_dynamic(system)):
+        pass
+    return system.strain[:, 2].copy()
+
+
+def test_the_floating_frame_keeps_the_digits_of_the_deformation():
+    """The seed's reason for the floating frame: referred to the inertial frame (positions
+    ~7e6 m) the tidal strains (~1e-10) drown in round-off; in the floating frame they do not."""
+    reference = satellite(integrator="generalized-alpha")
+    reference.orbit["gravity"] = "exact"
+    exact = axial_strain(reference)
+    floating = axial_strain(satellite(integrator="generalized-alpha"))  # taylor2
+    inertial_model = satellite(integrator="generalized-alpha")
+    inertial_model.analysis.frame = "inertial"  # not allowed in a model file: API only
+    inertial = axial_strain(inertial_model)
+    scale = np.abs(exact).max()
+    assert 1e-12 < scale < 1e-9  # a tidal strain
+    assert np.abs(floating - exact).max() < 1e-4 * scale
+    assert np.abs(inertial - exact).max() > 1e-2 * scale
+
+
+def test_repositioning_changes_nothing_at_the_reset():
+    system = System(satellite(integrator="generalized-alpha"))
+    for k, _ in zip(range(20), solve_dynamic(system)):
+        pass
+    ig = system.integrator
+    system.d += np.array([3.0, -2.0, 1.0])  # an offset frame: the centre of mass at r ≠ 0
+    ig.d += np.array([3.0, -2.0, 1.0])
+    before = (system.frame.Z + system.d, system.frame.V + ig.v,
+              system.frame.gravity(system.frame.Z) + ig.a, system.strain.copy())
+    reposition(system)
+    system.assemble(0.0)
+    after = (system.frame.Z + system.d, system.frame.V + ig.v,
+             system.frame.gravity(system.frame.Z) + ig.a, system.strain)
+    # round-off: 4 ε of each quantity's scale; for the strains, ε |x| / L_e ~ 1e-16·70/35
+    for b, a, atol in zip(before, after, [4e-16 * np.abs(b).max() for b in before[:3]] + [1e-15]):
+        assert np.allclose(a, b, rtol=0, atol=atol), (a - b)
