@@ -1,5 +1,7 @@
 """Command line (MODEL_FORMAT.md §2): a thin shell over the Python API.
 
+Commands: run, check, plot.
+
 Exit codes: 0 success, 1 the solve failed (results so far kept), 2 bad input.
 """
 
@@ -105,6 +107,45 @@ def cmd_run(args):
     return 0
 
 
+def _open_results(path):
+    """A results file for reading; a missing, unreadable or foreign file is bad input."""
+    from .results import Results
+
+    if not Path(path).exists():
+        raise ModelError(None, "no such results file", file=path)
+    if not Path(path).is_file():
+        raise ModelError(None, "is not a file (expected a results file, .h5)", file=path)
+    try:
+        results = Results(path)
+    except OSError as exc:
+        raise ModelError(None, f"cannot read it as an HDF5 results file ({exc})",
+                         file=path) from None
+    except ValueError:
+        raise ModelError(None, "not a flexsat results file (its '/' attribute format is not "
+                         "'flexsat-results')", file=path) from None
+    except KeyError:
+        raise ModelError("/time", "missing: the file holds no written step", file=path) from None
+    return results
+
+
+def cmd_plot(args):
+    from .post import plot
+
+    results = _open_results(args.results)
+    with results:
+        options = {"times": args.times, "plane": args.plane, "observer": args.observer,
+                   "points": args.points, "trace": args.trace}
+        fig = plot.plot(results, args.kind, **options)
+        if args.output:
+            out = Path(args.output)
+        else:
+            src = Path(args.results)
+            out = src.with_name(f"{src.stem}_{args.kind}.png")
+        plot.save(fig, out)
+    print(out)
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="flexsat", description="Dynamics of flexible "
                                      "spacecraft and multibody systems of geometrically exact "
@@ -120,12 +161,30 @@ def main(argv=None):
     p = sub.add_parser("check", help="validate a model file and print a summary")
     p.add_argument("model", help="model file (TOML)")
     p.set_defaults(func=cmd_check)
+    p = sub.add_parser("plot", help="plot a results file",
+                       description="Plot a results file. KIND: energy, momentum, trajectory, "
+                       "snapshots, iterations.")
+    p.add_argument("results", help="results file (HDF5)")
+    p.add_argument("kind", metavar="KIND",
+                   help="energy, momentum, trajectory, snapshots or iterations")
+    p.add_argument("-o", "--output",
+                   help="figure file, .png, .svg or .pdf (default: RESULTS_KIND.png beside "
+                   "the results file)")
+    p.add_argument("--times", help="snapshots: comma-separated times (load factors in a static "
+                   "analysis); the nearest written steps are drawn (default: 9 evenly spaced)")
+    p.add_argument("--plane", help="trajectory, snapshots: projection plane 12, 23 or 13, or 3d "
+                   "for a perspective view (default 12)")
+    p.add_argument("--observer", help="trajectory, snapshots: inertial (default) or floating "
+                   "(relative to the floating frame that follows the centre of mass)")
+    p.add_argument("--points", help="trajectory: comma-separated point names (default: all)")
+    p.add_argument("--trace", help="snapshots: comma-separated point names whose path is drawn")
+    p.set_defaults(func=cmd_plot)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
     except ModelError as exc:
-        if exc.file is None:
-            exc.file = args.model  # an error found past the reader (mesh, output file)
+        if exc.file is None:  # an error found past the reader (mesh, output file)
+            exc.file = getattr(args, "model", None) or getattr(args, "results", None)
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,0 +1,1 @@
+"""Post-processing of results files: plots (``flexsat plot``)."""

@@ -1,0 +1,232 @@
+"""flexsat plot (MODEL_FORMAT.md §2): every kind renders for a static and a dynamic results file,
+the options work, and bad input is one line on stderr with exit code 2."""
+
+import shutil
+import subprocess
+import sys
+
+import h5py
+import pytest
+from matplotlib.figure import Figure
+
+from flexsat import Results, load_model, loads_model, simulate
+from flexsat.cli import main
+from flexsat.post import plot
+
+from helpers import EXAMPLES
+
+KINDS = ["energy", "momentum", "trajectory", "snapshots", "iterations"]
+
+
+@pytest.fixture(scope="module")
+def static_h5(tmp_path_factory):
+    out = tmp_path_factory.mktemp("static") / "bend45.h5"
+    assert main(["run", str(EXAMPLES / "bend45.toml"), "-o", str(out), "--quiet"]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def dynamic_h5(tmp_path_factory):
+    """The flying beam, shortened to t_end = 2 (inertial frame)."""
+    out = tmp_path_factory.mktemp("dynamic") / "flying.h5"
+    model = load_model(EXAMPLES / "flying-beam-3d.toml")
+    model.analysis.t_end = 2.0
+    simulate(model, output=out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def floating_h5(tmp_path_factory):
+    """The flying beam in the floating frame, t_end = 1."""
+    text = (EXAMPLES / "flying-beam-3d.toml").read_text()
+    text = text.replace('frame = "inertial"', 'frame = "floating"').replace("t_end = 15.0",
+                                                                            "t_end = 1.0")
+    model = loads_model(text)
+    assert model.analysis.frame == "floating"
+    out = tmp_path_factory.mktemp("floating") / "flying-floating.h5"
+    simulate(model, output=out)
+    return out
+
+
+def _plot(capsys, *argv):
+    capsys.readouterr()
+    rc = main(["plot", *map(str, argv)])
+    return rc, capsys.readouterr()
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg"])
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("which", ["static", "dynamic"])
+def test_every_kind_renders(which, kind, suffix, request, tmp_path, capsys):
+    results = request.getfixturevalue(f"{which}_h5")
+    out = tmp_path / f"{which}-{kind}{suffix}"
+    rc, cap = _plot(capsys, results, kind, "-o", out)
+    assert rc == 0, cap.err
+    assert out.is_file() and out.stat().st_size > 0
+    assert cap.out.strip() == str(out) and cap.err == ""
+    head = out.read_bytes()[:200]
+    assert head.startswith(b"\x89PNG") if suffix == ".png" else b"<svg" in out.read_bytes()[:2000]
+
+
+def test_default_output_beside_the_results(dynamic_h5, tmp_path, capsys):
+    results = tmp_path / "run.h5"
+    shutil.copy(dynamic_h5, results)
+    rc, cap = _plot(capsys, results, "energy")
+    assert rc == 0, cap.err
+    assert (tmp_path / "run_energy.png").stat().st_size > 0
+    assert cap.out.strip() == str(tmp_path / "run_energy.png")
+
+
+@pytest.mark.parametrize("options", [
+    ["--times", "0,0.5,1.04,2"],
+    ["--times", "0.3", "--plane", "23"],
+    ["--plane", "13"],
+    ["--plane", "3d", "--trace", "B"],
+    ["--times", "0, 1, 2", "--plane", "3d", "--observer", "inertial"],
+])
+def test_snapshot_options(dynamic_h5, tmp_path, capsys, options):
+    out = tmp_path / "s.pdf"
+    rc, cap = _plot(capsys, dynamic_h5, "snapshots", "-o", out, *options)
+    assert rc == 0, cap.err
+    assert out.read_bytes().startswith(b"%PDF")
+
+
+@pytest.mark.parametrize("kind,options", [
+    ("snapshots", ["--observer", "floating"]),
+    ("snapshots", ["--observer", "floating", "--plane", "3d", "--trace", "A,B"]),
+    ("trajectory", ["--observer", "floating", "--plane", "23"]),
+    ("trajectory", ["--points", "B", "--plane", "3d"]),
+])
+def test_floating_observer(floating_h5, tmp_path, capsys, kind, options):
+    out = tmp_path / "f.png"
+    rc, cap = _plot(capsys, floating_h5, kind, "-o", out, *options)
+    assert rc == 0, cap.err
+    assert out.stat().st_size > 0
+
+
+def test_static_time_axis_is_the_load_factor(static_h5, dynamic_h5):
+    with Results(static_h5) as r:
+        for kind in ("energy", "momentum", "iterations"):
+            assert plot.plot(r, kind).axes[-1].get_xlabel() == "load factor"
+        fig = plot.snapshots(r)
+        assert any("λ = 1" == t.get_text() for t in fig.axes[0].texts)
+    with Results(dynamic_h5) as r:
+        assert plot.energy(r).axes[0].get_xlabel() == "time"
+
+
+def test_python_api(dynamic_h5, tmp_path):
+    with Results(dynamic_h5) as r:
+        for kind in KINDS:
+            assert isinstance(plot.plot(r, kind), Figure)
+        assert plot.nearest_steps(r, "0,1.04,2") == [0, 10, 20]  # dt = 0.1, every step written
+        assert plot.nearest_steps(r, [2.0, 2.0, 0.01]) == [0, 20]  # sorted, each step once
+        assert len(plot.nearest_steps(r, None)) == 9  # default: 9 evenly spaced
+        fig = plot.snapshots(r, times="0,1,2", plane="12")
+        labels = sorted(t.get_text() for t in fig.axes[0].texts)
+        assert labels == ["t = 0", "t = 1", "t = 2"]
+        ax = fig.axes[0]
+        assert ax.get_xlabel() == "e1" and ax.get_ylabel() == "e2"
+        assert ax.get_aspect() == 1.0  # equal scale
+        plot.save(fig, tmp_path / "api.svg")
+        assert (tmp_path / "api.svg").stat().st_size > 0
+
+
+def test_no_pyplot_no_window(dynamic_h5, tmp_path):
+    """The command line renders without pyplot (no GUI backend, no window), end to end."""
+    code = ("import sys; from flexsat.cli import main; "
+            f"rc = main(['plot', {str(dynamic_h5)!r}, 'snapshots', '--plane', '3d', '-o', "
+            f"{str(tmp_path / 'x.png')!r}]); "
+            "assert 'matplotlib.pyplot' not in sys.modules; sys.exit(rc)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env={"MPLBACKEND": "tkagg", "PATH": "", "DISPLAY": ""}, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "x.png").stat().st_size > 0
+
+
+# --------------------------------------------------------------------------- bad input
+def _without(*paths):
+    """A copy of the dynamic results file that lacks ``paths``."""
+    def make(tmp, dynamic):
+        out = tmp / "partial.h5"
+        shutil.copy(dynamic, out)
+        with h5py.File(out, "r+") as f:
+            for p in paths:
+                del f[p]
+        return out
+    return make
+
+
+def _toml(tmp, dynamic):
+    out = tmp / "model.toml"
+    out.write_text('[model]\nname = "x"\n')
+    return out
+
+
+def _foreign(tmp, dynamic):
+    out = tmp / "foreign.h5"
+    with h5py.File(out, "w") as f:
+        f["data"] = [1.0, 2.0]
+    return out
+
+
+def _no_step(tmp, dynamic):
+    out = tmp / "empty.h5"
+    with h5py.File(out, "w") as f:
+        f.attrs["format"] = "flexsat-results"
+    return out
+
+
+D, S = "dynamic", "static"
+BAD = {  # case: (results file, KIND and options); a callable makes the file in tmp_path
+    "missing file": (lambda tmp, d: tmp / "nope.h5", ["energy"]),
+    "a directory": (lambda tmp, d: tmp, ["energy"]),
+    "not hdf5": (_toml, ["energy"]),
+    "not a flexsat file": (_foreign, ["energy"]),
+    "no written step": (_no_step, ["energy"]),
+    "unknown kind": (D, ["spaghetti"]),
+    "kind not available yet": (D, ["libration"]),
+    "no momentum": (_without("momentum"), ["momentum"]),
+    "no residuals": (_without("solver/residual"), ["iterations"]),
+    "no energy": (_without("energy/strain"), ["energy"]),
+    "no points": (_without("points"), ["trajectory"]),
+    "no beams": (_without("beams"), ["snapshots"]),
+    "times not a number": (D, ["snapshots", "--times", "1,abc"]),
+    "times empty": (D, ["snapshots", "--times", ""]),
+    "times empty entry": (D, ["snapshots", "--times", "1,,2"]),
+    "times nan": (D, ["snapshots", "--times", "nan"]),
+    "times outside the run": (D, ["snapshots", "--times", "0,99"]),
+    "load factor outside": (S, ["snapshots", "--times", "1.5"]),
+    "unknown plane": (D, ["snapshots", "--plane", "xy"]),
+    "option of another kind": (D, ["energy", "--plane", "12"]),
+    "unknown observer": (D, ["snapshots", "--observer", "martian"]),
+    "floating view of an inertial run": (D, ["snapshots", "--observer", "floating"]),
+    "unknown point": (D, ["trajectory", "--points", "Z"]),
+    "unknown trace": (D, ["snapshots", "--trace", "Z"]),
+    "unknown format": (D, ["energy", "-o", "{tmp}/fig.jpg"]),
+    "no suffix": (D, ["energy", "-o", "{tmp}/fig"]),
+    "unwritable": (D, ["energy", "-o", "{tmp}/no/such/dir/fig.png"]),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_input_exits_2_with_one_line(case, tmp_path, dynamic_h5, static_h5, capsys):
+    source, rest = BAD[case]
+    results = {D: dynamic_h5, S: static_h5}[source] if isinstance(source, str) \
+        else source(tmp_path, dynamic_h5)
+    argv = [results] + [a.format(tmp=tmp_path) for a in rest]
+    before = set(tmp_path.rglob("*")), set(results.parent.iterdir())
+    rc, cap = _plot(capsys, *argv)
+    assert rc == 2
+    lines = cap.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), cap.err
+    assert "Traceback" not in cap.err and cap.out == ""
+    assert str(results) in lines[0]  # names the results file
+    assert (set(tmp_path.rglob("*")), set(results.parent.iterdir())) == before  # no figure
+
+
+def test_subprocess_bad_input(tmp_path):
+    """The installed entry point: one line, exit 2, no traceback."""
+    proc = subprocess.run([sys.executable, "-m", "flexsat", "plot", str(tmp_path / "x.h5"),
+                           "energy"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ")
