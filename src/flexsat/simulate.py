@@ -85,6 +85,10 @@ class System:
         self._build_pattern()
         self.energy = self.potential = 0.0
         self.repositionings = 0
+        # the round-off floor of the residual: the strains of stiff elements lose ε of the
+        # chord, and their resultants ε C; the residual cannot be trusted below that
+        self.residual_floor = 8 * np.finfo(float).eps * np.sqrt(np.sum(
+            (mesh.C.max(axis=1) * (1.0 + mesh.length)) ** 2))
 
     def _build_pattern(self):
         m, ls = self.mesh, self.loads
@@ -209,7 +213,8 @@ class System:
             history.append(norm)
             if not np.isfinite(norm):
                 raise SolverError("the residual is not finite (NaN or Inf)", history)
-            if norm <= max(tol * history[0], ROUNDOFF_RESIDUAL * force_scale):
+            if norm <= max(tol * history[0], ROUNDOFF_RESIDUAL * force_scale,
+                           self.residual_floor):
                 return NewtonResult(it, norm, history)
             if it and step <= ROUNDOFF_INCREMENT * position_scale and norm >= 0.5 * history[-2]:
                 return NewtonResult(it, norm, history)
