@@ -194,6 +194,7 @@ def test_the_floating_frame_keeps_the_digits_of_the_deformation():
 
 
 def test_repositioning_changes_nothing_at_the_reset():
+    """Inertial positions, velocities, accelerations (scheme variable and true) and strains."""
     system = System(satellite(integrator="generalized-alpha"))
     for k, _ in zip(range(20), solve_dynamic(system)):
         pass
@@ -201,11 +202,67 @@ def test_repositioning_changes_nothing_at_the_reset():
     system.d += np.array([3.0, -2.0, 1.0])  # an offset frame: the centre of mass at r ≠ 0
     ig.d += np.array([3.0, -2.0, 1.0])
     before = (system.frame.Z + system.d, system.frame.V + ig.v,
-              system.frame.gravity(system.frame.Z) + ig.a, system.strain.copy())
+              system.frame.gravity(system.frame.Z) + ig.a,
+              system.frame.gravity(system.frame.Z) + ig.acc, system.strain.copy())
     reposition(system)
     system.assemble(0.0)
     after = (system.frame.Z + system.d, system.frame.V + ig.v,
-             system.frame.gravity(system.frame.Z) + ig.a, system.strain)
+             system.frame.gravity(system.frame.Z) + ig.a,
+             system.frame.gravity(system.frame.Z) + ig.acc, system.strain)
     # round-off: 4 ε of each quantity's scale; for the strains, ε |x| / L_e ~ 1e-16·70/35
-    for b, a, atol in zip(before, after, [4e-16 * np.abs(b).max() for b in before[:3]] + [1e-15]):
+    for b, a, atol in zip(before, after, [4e-16 * np.abs(b).max() for b in before[:4]] + [1e-15]):
         assert np.allclose(a, b, rtol=0, atol=atol), (a - b)
+
+
+def offset_run(model, reposition_first, offset=np.array([3.0, -2.0, 1.0])):
+    """Start with the frame origin `offset` away from the centre of mass; optionally re-centre
+    it at once. Returns the final inertial positions."""
+    system = System(model)
+    steps = solve_dynamic(system)
+    next(steps)  # initial conditions
+    system.d += offset
+    system.integrator.d += offset
+    if reposition_first:
+        reposition(system)
+    for _ in steps:
+        pass
+    return system.frame.Z + system.d
+
+
+def test_repositioning_with_gravity_differs_by_order_h_squared():
+    """With gravity, re-centring the frame changes the continued solution by O(h²|r|) (the far
+    and near fields are integrated by different schemes about another origin), not by O(ε³)
+    (THEORY §5; the issue's 'agree to O(ε³)' corrected)."""
+    differences = []
+    for dt in (20.0, 10.0, 5.0):
+        model = satellite(integrator="generalized-alpha", t_end=1000.0, dt=dt)
+        model.orbit["reposition"] = "never"
+        differences.append(np.abs(offset_run(model, True) - offset_run(model, False)).max())
+    orders = np.log2(np.array(differences[:-1]) / differences[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.3), (differences, orders)
+
+
+def test_repositioning_without_gravity_changes_nothing():
+    """Floating frame without a central body: the re-centred run is the same to round-off."""
+    from test_dynamics import flying_beam
+
+    a = offset_run(flying_beam(t_end=8.0, frame="floating"), True)
+    b = offset_run(flying_beam(t_end=8.0, frame="floating"), False)
+    assert np.abs(a - b).max() < 1e-11 * np.abs(a).max()
+
+
+def test_orbit_transfer(tmp_path):
+    """Hohmann transfer 7e6 → 1.643e7 with the seed's impulses: final orbit within 0.5 % of
+    1.643e7 with e < 1e-3; on the upper orbit the couple leaves a libration of about 70°."""
+    from flexsat import Results, simulate
+    from flexsat.post.orbit import libration_angle, osculating_elements
+
+    simulate(load_model(EXAMPLES / "orbit-transfer.toml"), output=tmp_path / "t.h5")
+    with Results(tmp_path / "t.h5") as r:
+        Z, V = r.file["frame/position"][()], r.file["frame/velocity"][()]
+        final = osculating_elements(Z[-1], V[-1], MU)
+        assert final["semi_major_axis"][0] == pytest.approx(1.643e7, rel=5e-3)
+        assert final["eccentricity"][0] < 1e-3
+        upper = r.time > 12200.0
+        lam = (np.degrees(libration_angle(r)[upper]) + 90.0) % 180.0 - 90.0
+        assert np.abs(lam).max() == pytest.approx(70.0, abs=2.0)

@@ -4,7 +4,8 @@ The writer appends each output step to resizable datasets and flushes the file, 
 complete step can be read while the run goes on. ``/`` carries ``status`` = running, complete or
 failed and a ``message``. Additions to the v1 layout: ``/beams/NAME/strain`` (ne, 6) holds the
 material strains (Γ − Γ0, K − K0) and ``/beams/NAME/stress`` (ne, 6) the material resultants
-(N, M) of the beam's elements, ``/analysis`` attribute = "static" | "dynamic".
+(N, M) of the beam's elements, ``/analysis`` attribute = "static" | "dynamic", and at the end
+``/repositionings``, the number of re-centrings of the floating frame.
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -56,9 +57,12 @@ class ResultsWriter:
         self.count += 1
         self.file.flush()
 
-    def close(self, status, message):
+    def close(self, status, message, **attrs):
+        """Final status and message, and any run statistics as further root attributes."""
         self.file.attrs["status"] = status
         self.file.attrs["message"] = message
+        for key, value in attrs.items():
+            self.file.attrs[key] = value
         self.file.close()
 
 

@@ -380,7 +380,9 @@ def reposition(system):
     system.d -= r
     ig.d -= r
     ig.v -= rdot
-    ig.a -= frame.gravity(frame.Z) - g_old
+    shift = frame.gravity(frame.Z) - g_old
+    ig.a -= shift  # the scheme variable and the true acceleration alike
+    ig.acc -= shift
 
 
 def solve_dynamic(system):
@@ -428,12 +430,12 @@ def simulate(model, output=None, progress=None):
                 progress(k, n, t, res)
     except SolverError as exc:
         if writer:
-            writer.close("failed", exc.describe())
+            writer.close("failed", exc.describe(), repositionings=system.repositionings)
         raise
     except BaseException:
         if writer:
             writer.close("failed", "interrupted")
         raise
     if writer:
-        writer.close("complete", "")
+        writer.close("complete", "", repositionings=system.repositionings)
     return system
