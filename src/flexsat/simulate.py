@@ -19,7 +19,7 @@ from .integrators import Integrator, generalized_alpha
 from .loads import build_loads, distributed_follower, point_follower
 from .mesh import build_mesh
 from .results import ResultsWriter
-from .rotations import quat_mul, quat_to_matrix
+from .rotations import expm, quat_conj, quat_log, quat_mul, quat_to_matrix
 
 ROUNDOFF_INCREMENT = 1.0e-12  # relative: a Newton increment this small is at round-off
 ROUNDOFF_RESIDUAL = 1.0e-13  # relative to the force scale: a residual at round-off
@@ -85,6 +85,8 @@ class System:
         self._build_pattern()
         self.energy = self.potential = 0.0
         self.repositionings = 0
+        self.free_flying = a.type == "dynamic" and not mesh.fixed.any()
+        self.rotation_history = []
         # the round-off floor of the residual: the strains of stiff elements lose ε of the
         # chord, and their resultants ε C; the residual cannot be trusted below that
         self.residual_floor = 8 * np.finfo(float).eps * np.sqrt(np.sum(
@@ -192,6 +194,33 @@ class System:
     def restore(self, snap):
         for k in self.STATE:
             getattr(self, k)[...] = snap[k]
+
+    def rigid_predictor(self):
+        """Start the step from the state at t_n moved rigidly: the centre of mass by its
+        Newmark displacement, every rotation by the mean rotation increment θ of the rotation
+        slots extrapolated from the last two steps (hw̄ + h²(½−β)ᾱ at the start), positions
+        turned exactly about the centre of mass."""
+        m, ig = self.mesh, self.integrator
+        h, b = ig.h, ig.beta
+        mass = m.lumped_mass()
+        if len(self.rotation_history) == 2:
+            theta = 2 * self.rotation_history[-1] - self.rotation_history[-2]
+        else:
+            R = _matrices(ig.qR)
+            w = np.einsum("rij,rj->ri", R, ig.WR).mean(axis=0)
+            alpha = np.einsum("rij,rj->ri", R, ig.aR).mean(axis=0)
+            theta = h * w + h * h * (0.5 - b) * alpha
+        centre = mass @ self.d / mass.sum()
+        shift = mass @ (h * ig.v + h * h * (0.5 - b) * ig.a) / mass.sum()
+        delta = np.zeros(m.n_dofs)
+        delta[3 * m.n_trans:] = np.tile(theta, m.n_rot)
+        self.update(delta)  # uniform Δθ: Λ turned, K_P unchanged
+        self.d[...] = centre + shift + (self.d - centre) @ expm(theta).T
+
+    def record_rotation(self, q_before):
+        """Mean spatial rotation increment of the slots over the step just taken."""
+        inc = np.array([quat_log(quat_mul(q, quat_conj(p))) for q, p in zip(self.qR, q_before)])
+        self.rotation_history = (self.rotation_history + [inc.mean(axis=0)])[-2:]
 
     def update(self, delta):
         """Apply a full-length increment (THEORY §4.5) to the configuration."""
@@ -400,12 +429,16 @@ def solve_dynamic(system):
     for t0, t1 in zip(times[:-1], times[1:]):
         ig.h = t1 - t0
         ig.frame_acceleration = system.frame.step(t0, ig.h, system.external_resultant)
+        q_before = system.qR.copy()
+        if system.free_flying:
+            system.rigid_predictor()
         try:
             result = system.newton(t1, a.tolerance, a.max_iterations)
         except SolverError as exc:
             exc.time = t1
             raise
         ig.commit(system)
+        system.record_rotation(q_before)
         if auto and np.linalg.norm(centre_offset(system)[0]) > REPOSITION_TOLERANCE * size:
             reposition(system)
             system.repositionings += 1
