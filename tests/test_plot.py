@@ -6,12 +6,14 @@ import subprocess
 import sys
 
 import h5py
+import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
 from flexsat import Results, load_model, loads_model, simulate
 from flexsat.cli import main
 from flexsat.post import plot
+from flexsat.post.orbit import libration_angle
 
 from helpers import EXAMPLES
 
@@ -48,6 +50,16 @@ def floating_h5(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="module")
+def satellite_h5(tmp_path_factory):
+    """The librating beam satellite, shortened to t_end = 600 s (dt = 10 s, every 5th written)."""
+    model = load_model(EXAMPLES / "satellite-libration.toml")
+    model.analysis.t_end = 600.0
+    out = tmp_path_factory.mktemp("satellite") / "satellite.h5"
+    simulate(model, output=out)
+    return out
+
+
 def _plot(capsys, *argv):
     capsys.readouterr()
     rc = main(["plot", *map(str, argv)])
@@ -66,6 +78,87 @@ def test_every_kind_renders(which, kind, suffix, request, tmp_path, capsys):
     assert cap.out.strip() == str(out) and cap.err == ""
     head = out.read_bytes()[:200]
     assert head.startswith(b"\x89PNG") if suffix == ".png" else b"<svg" in out.read_bytes()[:2000]
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg"])
+@pytest.mark.parametrize("kind,options", [
+    ("libration", []),
+    ("libration", ["--reference"]),
+    ("orbit", []),
+    ("orbit", ["--times", "0,300,600"]),
+])
+def test_orbit_kinds_render(satellite_h5, kind, options, suffix, tmp_path, capsys):
+    out = tmp_path / f"{kind}{suffix}"
+    rc, cap = _plot(capsys, satellite_h5, kind, "-o", out, *options)
+    assert rc == 0, cap.err
+    assert cap.out.strip() == str(out) and cap.err == ""
+    head = out.read_bytes()[:2000]
+    assert head.startswith(b"\x89PNG") if suffix == ".png" else b"<svg" in head
+
+
+def test_fold_degrees():
+    assert plot.fold_degrees([0.0, 45.0, 90.0, -90.0, 100.0, -100.0, 270.0, 180.0, 360.5]) \
+        == pytest.approx([0.0, 45.0, 90.0, 90.0, -80.0, 80.0, 90.0, 0.0, 0.5])
+    t, y = plot.break_wraps([0, 1, 2, 3], [80.0, 89.0, -88.0, -80.0])
+    assert np.isnan(t[2]) and np.isnan(y[2]) and len(t) == 5  # no line across the axes
+
+
+def test_libration_angle_and_reference(satellite_h5):
+    with Results(satellite_h5) as r:
+        _, lam = plot.libration_series(r)
+        assert np.array_equal(lam, libration_angle(r))  # the post.orbit definition
+        assert np.degrees(lam[0]) == pytest.approx(45.0, abs=1e-9)  # beam at 45° to Z(0) = e1
+        _, ode = plot.libration_reference(r)
+        assert ode[0] == pytest.approx(lam[0], abs=1e-12)
+        assert np.degrees(np.abs(lam - ode)).max() < 0.01  # rigid-rod equation 5.4, 600 s
+        assert np.degrees(lam[-1]) < 40.0  # and it did librate
+        fig = plot.plot(r, "libration")
+        assert len(fig.axes) == 1
+        assert fig.axes[0].get_xlabel() == "time"
+        assert "(−90°, 90°]" in fig.axes[0].get_ylabel()
+        assert "180°" in fig.axes[0].get_ylabel()  # says why
+        line = fig.axes[0].lines[0]
+        assert np.allclose(line.get_ydata(), np.degrees(lam))  # |λ| < 90°: nothing folded
+        fig = plot.libration(r, reference=True)
+        assert len(fig.axes) == 2  # λ and eq. 5.4; their difference
+        assert [h.get_label() for h in fig.axes[0].get_legend().legend_handles] == \
+            ["flexsat", "rigid rod, eq. 5.4"]
+        assert np.abs(fig.axes[1].lines[0].get_ydata()).max() < 0.01
+
+
+def test_orbit_plot(satellite_h5):
+    from matplotlib.patches import Circle
+
+    with Results(satellite_h5) as r:
+        fig = plot.orbit(r, times="0,600")
+        path, hist = fig.axes[:2]
+        assert path.get_aspect() == 1.0  # equal scale
+        discs = [p for p in path.patches if isinstance(p, Circle)]
+        assert len(discs) == 1 and discs[0].radius == plot.EARTH_RADIUS  # r = 7e6 > 6.371e6
+        Z = r.file["frame/position"][()]
+        far = path.lines[0]
+        assert np.array_equal(far.get_xdata(), Z[:, 0]) and far.get_label() == "far field Z(t)"
+        beams = [ln for ln in path.lines if len(ln.get_xdata()) == 5]  # 4 elements, 5 nodes
+        assert len(beams) == 2  # at t = 0 and 600
+        labels = [ln.get_label() for ln in hist.lines]
+        assert labels == ["radius |Z|", "semi-major axis a"]
+        radius = hist.lines[0].get_ydata()
+        assert radius == pytest.approx(7.0e6, rel=1e-7)  # circular orbit
+        ecc = fig.axes[2].lines[0].get_ydata()  # the eccentricity's own axis
+        assert np.max(ecc) < 1e-6
+        assert plot.orbit(r).axes[0].lines  # default: 12 instants, fewer written steps here
+
+
+def test_central_body_marker_where_the_disc_would_hide_the_path(satellite_h5, tmp_path):
+    """An orbit inside 6371 km (a test model): the central body is a marker, not a disc."""
+    out = tmp_path / "low.h5"
+    shutil.copy(satellite_h5, out)
+    with h5py.File(out, "r+") as f:
+        f["frame/position"][...] *= 0.5  # r = 3.5e6
+    with Results(out) as r:
+        path = plot.orbit(r).axes[0]
+        assert not path.patches
+        assert any(ln.get_label() == "central body" for ln in path.lines)
 
 
 def test_default_output_beside_the_results(dynamic_h5, tmp_path, capsys):
@@ -184,7 +277,13 @@ BAD = {  # case: (results file, KIND and options); a callable makes the file in 
     "not a flexsat file": (_foreign, ["energy"]),
     "no written step": (_no_step, ["energy"]),
     "unknown kind": (D, ["spaghetti"]),
-    "kind not available yet": (D, ["libration"]),
+    "libration without an orbit": (D, ["libration"]),
+    "libration reference without an orbit": (D, ["libration", "--reference"]),
+    "orbit without an orbit": (D, ["orbit"]),
+    "static file, libration": (S, ["libration"]),
+    "libration takes no times": ("satellite", ["libration", "--times", "0"]),
+    "orbit takes no reference": ("satellite", ["orbit", "--reference"]),
+    "orbit times outside the run": ("satellite", ["orbit", "--times", "0,9000"]),
     "no momentum": (_without("momentum"), ["momentum"]),
     "no residuals": (_without("solver/residual"), ["iterations"]),
     "no energy": (_without("energy/strain"), ["energy"]),
@@ -209,9 +308,11 @@ BAD = {  # case: (results file, KIND and options); a callable makes the file in 
 
 
 @pytest.mark.parametrize("case", list(BAD))
-def test_bad_input_exits_2_with_one_line(case, tmp_path, dynamic_h5, static_h5, capsys):
+def test_bad_input_exits_2_with_one_line(case, tmp_path, dynamic_h5, static_h5, satellite_h5,
+                                        capsys):
     source, rest = BAD[case]
-    results = {D: dynamic_h5, S: static_h5}[source] if isinstance(source, str) \
+    results = {D: dynamic_h5, S: static_h5, "satellite": satellite_h5}[source] \
+        if isinstance(source, str) \
         else source(tmp_path, dynamic_h5)
     argv = [results] + [a.format(tmp=tmp_path) for a in rest]
     before = set(tmp_path.rglob("*")), set(results.parent.iterdir())

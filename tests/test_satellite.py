@@ -266,3 +266,12 @@ def test_orbit_transfer(tmp_path):
         upper = r.time > 12200.0
         lam = (np.degrees(libration_angle(r)[upper]) + 90.0) % 180.0 - 90.0
         assert np.abs(lam).max() == pytest.approx(70.0, abs=2.0)
+
+
+def test_coarse_step_libration_is_visibly_off():
+    """The seed's h = 100 s (about 58 steps per orbit): λ(t) runs for both orbits but is
+    visibly off eq. 5.4, several degrees against 0.12° at h = 10 s (the seed's Fig. 5.3b)."""
+    t, lam, _ = run_libration(load_model(EXAMPLES / "satellite-libration-dt100.toml"))
+    error = np.degrees(np.abs(lam - libration_ode(t[-1]).sol(t)[0]))
+    assert t[-1] == 11660.0
+    assert 3.0 < error[t <= 5830.0].max() < 10.0

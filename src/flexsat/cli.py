@@ -134,7 +134,7 @@ def cmd_plot(args):
     results = _open_results(args.results)
     with results:
         options = {"times": args.times, "plane": args.plane, "observer": args.observer,
-                   "points": args.points, "trace": args.trace}
+                   "points": args.points, "trace": args.trace, "reference": args.reference}
         fig = plot.plot(results, args.kind, **options)
         if args.output:
             out = Path(args.output)
@@ -163,21 +163,27 @@ def main(argv=None):
     p.set_defaults(func=cmd_check)
     p = sub.add_parser("plot", help="plot a results file",
                        description="Plot a results file. KIND: energy, momentum, trajectory, "
-                       "snapshots, iterations.")
+                       "snapshots, iterations; for a run with an [orbit] also libration, "
+                       "orbit.")
     p.add_argument("results", help="results file (HDF5)")
     p.add_argument("kind", metavar="KIND",
-                   help="energy, momentum, trajectory, snapshots or iterations")
+                   help="energy, momentum, trajectory, snapshots, iterations, libration or "
+                   "orbit")
     p.add_argument("-o", "--output",
                    help="figure file, .png, .svg or .pdf (default: RESULTS_KIND.png beside "
                    "the results file)")
     p.add_argument("--times", help="snapshots: comma-separated times (load factors in a static "
-                   "analysis); the nearest written steps are drawn (default: 9 evenly spaced)")
+                   "analysis); the nearest written steps are drawn (default: 9 evenly spaced); "
+                   "orbit: the times at which the (magnified) beam is drawn (default: 12)")
     p.add_argument("--plane", help="trajectory, snapshots: projection plane 12, 23 or 13, or 3d "
                    "for a perspective view (default 12)")
     p.add_argument("--observer", help="trajectory, snapshots: inertial (default) or floating "
                    "(relative to the floating frame that follows the centre of mass)")
     p.add_argument("--points", help="trajectory: comma-separated point names (default: all)")
     p.add_argument("--trace", help="snapshots: comma-separated point names whose path is drawn")
+    p.add_argument("--reference", action="store_true", default=None,
+                   help="libration: also the rigid-rod libration equation (seed eq. 5.4) from "
+                   "the file's initial state, and the difference from it")
     p.set_defaults(func=cmd_plot)
     args = parser.parse_args(argv)
     try:

@@ -195,11 +195,18 @@ class System:
         for k in self.STATE:
             getattr(self, k)[...] = snap[k]
 
-    def rigid_predictor(self):
-        """Start the step from the state at t_n moved rigidly: the centre of mass by its
-        Newmark displacement, every rotation by the mean rotation increment θ of the rotation
-        slots extrapolated from the last two steps (hw̄ + h²(½−β)ᾱ at the start), positions
-        turned exactly about the centre of mass."""
+    def rigid_predictor(self, t, iterations=3):
+        """Start the step of a free-flying structure from the state at t_n moved rigidly, then
+        refine that rigid motion by Newton on the six rigid modes (residual and tangent
+        projected on them). The first guess turns every rotation by the mean increment of the
+        rotation slots extrapolated from the last two steps (hw̄ + h²(½−β)ᾱ at the start) and
+        moves the centre of mass by its Newmark displacement.
+
+        Positions are turned exactly about the centre of mass, so a finite rotation per step
+        costs no strain; Newton then corrects only the deformation. (The additive update of a
+        finite rotation stretches a stiff structure by O(θ²), and the ensuing corrections feed
+        the nearly massless spin about a beam's axis: Newton diverges for the seed's satellite
+        at h = 50–100 s without this.)"""
         m, ig = self.mesh, self.integrator
         h, b = ig.h, ig.beta
         mass = m.lumped_mass()
@@ -210,11 +217,31 @@ class System:
             w = np.einsum("rij,rj->ri", R, ig.WR).mean(axis=0)
             alpha = np.einsum("rij,rj->ri", R, ig.aR).mean(axis=0)
             theta = h * w + h * h * (0.5 - b) * alpha
-        centre = mass @ self.d / mass.sum()
         shift = mass @ (h * ig.v + h * h * (0.5 - b) * ig.a) / mass.sum()
+        self.move_rigidly(shift, theta)
+        free = self.assembler.free
+        for _ in range(iterations):
+            r, values, _ = self.assemble(t)
+            x = self.d - mass @ self.d / mass.sum()
+            modes = np.zeros((m.n_dofs, 6))  # rigid modes: (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄)
+            for k in range(3):
+                modes[np.arange(k, 3 * m.n_trans, 3), k] = 1.0
+                modes[3 * m.n_trans + np.arange(k, 3 * m.n_rot, 3), 3 + k] = 1.0
+                modes[:3 * m.n_trans, 3 + k] = np.cross(np.eye(3)[k], x).ravel()
+            modes = modes[free]
+            K = self.assembler.matrix(values)
+            y = np.linalg.solve(modes.T @ (K @ modes), -modes.T @ r[free])
+            self.move_rigidly(y[:3], y[3:])
+
+    def move_rigidly(self, shift, theta):
+        """Translate by `shift` and turn by exp[θ^] about the centre of mass: every rotation
+        by the uniform increment θ (K_P unchanged), every position exactly."""
+        m = self.mesh
+        mass = m.lumped_mass()
+        centre = mass @ self.d / mass.sum()
         delta = np.zeros(m.n_dofs)
         delta[3 * m.n_trans:] = np.tile(theta, m.n_rot)
-        self.update(delta)  # uniform Δθ: Λ turned, K_P unchanged
+        self.update(delta)
         self.d[...] = centre + shift + (self.d - centre) @ expm(theta).T
 
     def record_rotation(self, q_before):
@@ -431,7 +458,7 @@ def solve_dynamic(system):
         ig.frame_acceleration = system.frame.step(t0, ig.h, system.external_resultant)
         q_before = system.qR.copy()
         if system.free_flying:
-            system.rigid_predictor()
+            system.rigid_predictor(t1)
         try:
             result = system.newton(t1, a.tolerance, a.max_iterations)
         except SolverError as exc:

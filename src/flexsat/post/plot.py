@@ -4,8 +4,9 @@ Each function takes a :class:`flexsat.Results` and the options of its kind and r
 :class:`matplotlib.figure.Figure`. Figures are made without pyplot, so nothing here opens a window
 or touches the global matplotlib backend; :func:`save` writes one (the format follows the suffix).
 
-Kinds: ``energy``, ``momentum``, ``trajectory``, ``snapshots``, ``iterations``. In a static
-analysis the "time" of a results file is the load factor, and the axes say so.
+Kinds: ``energy``, ``momentum``, ``trajectory``, ``snapshots``, ``iterations``, and for a run
+with an ``[orbit]``: ``libration`` and ``orbit``. In a static analysis the "time" of a results
+file is the load factor, and the axes say so.
 
 Bad requests (a kind the file has no data for, a time outside the run, an unknown plane) raise
 :class:`flexsat.model.ModelError`, which the command line reports as one line with exit code 2.
@@ -19,7 +20,8 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.ticker import MaxNLocator
+from matplotlib.patches import Circle
+from matplotlib.ticker import FuncFormatter, MaxNLocator
 from matplotlib.transforms import Bbox, IdentityTransform
 
 from ..model import ModelError
@@ -29,6 +31,8 @@ OBSERVERS = ("inertial", "floating")
 AXIS_NAMES = ("e1", "e2", "e3")
 FORMATS = (".png", ".svg", ".pdf")
 DEFAULT_SNAPSHOTS = 9
+DEFAULT_ORBIT_BEAMS = 12  # instants at which the orbit plot draws the (magnified) beam
+EARTH_RADIUS = 6.371e6  # the central body's disc in the orbit plot
 
 _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 
@@ -615,15 +619,269 @@ def iterations(results):
     return fig
 
 
+# --------------------------------------------------------------------------- orbit kinds
+def _orbit_mu(results, kind):
+    """μ of the run's [orbit] (from the model text in the file); no [orbit] is an input error."""
+    orbit = _model_table(results).get("orbit")
+    if not isinstance(orbit, dict):
+        _fail(results, kind, f"the file's model has no [orbit], which the {kind} plot needs "
+              "(it is drawn for a satellite run)")
+    try:
+        mu = float(orbit["mu"])
+    except (KeyError, TypeError, ValueError):
+        _fail(results, kind, "the file's model has no usable [orbit] mu")
+    return mu
+
+
+def _first_beam(results, kind):
+    if "beams" not in results.file or not len(results.file["beams"]):
+        _fail(results, kind, f"the file has no /beams, which the {kind} plot needs")
+    return next(iter(results.file["beams"]))
+
+
+def fold_degrees(angle):
+    """An angle in degrees folded into (−90°, 90°]: the beam is symmetric, so λ and λ ± 180°
+    are the same attitude."""
+    return 90.0 - np.mod(90.0 - np.asarray(angle, dtype=float), 180.0)
+
+
+def break_wraps(t, folded, jump=90.0):
+    """(t, values) with a NaN inserted where a folded angle jumps by more than ``jump`` degrees
+    between samples, so that a line is not drawn across the axes at a wrap."""
+    t, folded = np.asarray(t, dtype=float), np.asarray(folded, dtype=float)
+    cut = np.flatnonzero(np.abs(np.diff(folded)) > jump) + 1
+    return np.insert(t, cut, np.nan), np.insert(folded, cut, np.nan)
+
+
+def libration_series(results, beam=None):
+    """(t, λ) of every written step: λ in radians, the signed angle about e3 from the local
+    vertical Z/|Z| to the beam's chord (first to last node), as
+    :func:`flexsat.post.orbit.libration_angle`; needs a run with an [orbit]."""
+    _orbit_mu(results, "libration")
+    beam = beam or _first_beam(results, "libration")
+    x = _get(results, f"beams/{beam}/position", "libration")
+    Z = _get(results, "frame/position", "libration")
+    n = _steps(results, x, Z)
+    axis, Z = x[:n, -1] - x[:n, 0], Z[:n]
+    p = Z / np.linalg.norm(Z, axis=1)[:, None]
+    return results.time[:n], np.arctan2(np.cross(p, axis)[:, 2], np.einsum("ti,ti->t", p, axis))
+
+
+def libration_reference(results, t=None, beam=None):
+    """λ(t) in radians of the rigid-rod libration equation (seed eq. 5.4)
+
+        λ̈ = −(3μ / (2|Z|³)) sin 2λ,
+
+    with |Z(t)| interpolated (cubic spline) from the file's far field, integrated by
+    ``solve_ivp`` (rtol 1e-10) from the file's λ(0) and λ̇(0) = ω(0) − |Ż(0)|/|Z(0)|, where ω(0)
+    is the beam chord's own initial turn rate about e3 (zero for a beam at rest in the inertial
+    frame). ``t``: where to evaluate it (default: the written times)."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    mu = _orbit_mu(results, "libration")
+    beam = beam or _first_beam(results, "libration")
+    times, lam = libration_series(results, beam)
+    Z = _get(results, "frame/position", "libration")[: len(times)]
+    V = _get(results, "frame/velocity", "libration")[0]
+    x = _get(results, f"beams/{beam}/position", "libration")[0]
+    v = _get(results, f"beams/{beam}/velocity", "libration")[0]
+    if len(times) < 2:
+        _fail(results, "libration", "the reference needs at least two written steps")
+    chord, chord_rate = x[-1] - x[0], v[-1] - v[0]
+    turn = float(np.cross(chord, chord_rate)[2] / (chord @ chord))
+    y0 = [float(lam[0]), turn - float(np.linalg.norm(V) / np.linalg.norm(Z[0]))]
+    radius = CubicSpline(times, np.linalg.norm(Z, axis=1))
+
+    def rhs(s, y):
+        return [y[1], -1.5 * mu / float(radius(s)) ** 3 * np.sin(2.0 * y[0])]
+
+    t = times if t is None else np.asarray(t, dtype=float)
+    sol = solve_ivp(rhs, (times[0], times[-1]), y0, rtol=1e-10, atol=1e-12, dense_output=True)
+    if not sol.success:
+        _fail(results, "--reference", f"the libration equation did not integrate: {sol.message}")
+    return t, sol.sol(t)[0]
+
+
+def initial_period(results, kind="libration"):
+    """The period of the osculating orbit of the file's first step (None if not elliptic)."""
+    mu = _orbit_mu(results, kind)
+    Z0 = _get(results, "frame/position", kind)[0]
+    V0 = _get(results, "frame/velocity", kind)[0]
+    energy = 0.5 * float(V0 @ V0) - mu / float(np.linalg.norm(Z0))
+    return 2.0 * np.pi * np.sqrt((-mu / (2.0 * energy)) ** 3 / mu) if energy < 0 else None
+
+
+def period_axis(ax, results, label="orbital periods of the initial orbit"):
+    """A second time axis on top of ``ax``, in periods of the file's initial orbit."""
+    period = initial_period(results)
+    if period:
+        top = ax.secondary_xaxis("top", functions=(lambda s: s / period, lambda o: o * period))
+        top.set_xlabel(label, fontsize="small")
+        top.tick_params(labelsize="small")
+
+
+LIBRATION_LABEL = "λ (deg), folded into (−90°, 90°]\n(λ and λ ± 180° are the same attitude)"
+
+
+def _angle_axis(ax, values):
+    """Degrees on a fixed (−90, 90) scale with ticks every 30° when the angle ranges wide."""
+    finite = values[np.isfinite(values)]
+    if len(finite) and np.ptp(finite) > 60.0:
+        ax.set_ylim(-92.0, 92.0)
+        ax.set_yticks(np.arange(-90, 91, 30))
+
+
+def libration(results, reference=False):
+    """λ(t) in degrees, folded into (−90°, 90°], of the file's first beam (a run with an
+    [orbit]). ``reference``: also the rigid-rod libration equation (seed eq. 5.4) from the
+    file's initial state, and in a second panel flexsat's difference from it."""
+    beam = _first_beam(results, "libration")
+    t, lam = libration_series(results, beam)
+    deg = fold_degrees(np.degrees(lam))
+    many = len(results.beams) > 1
+    if reference:
+        fig = Figure(figsize=(8.5, 6.2), layout="constrained")
+        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2.3, 1.0))
+    else:
+        fig = Figure(figsize=(8.5, 4.6), layout="constrained")
+        top, bottom = fig.add_subplot(), None
+    top.plot(*break_wraps(t, deg), color="tab:blue", lw=1.6,
+             label="flexsat" + (f" (beam {beam})" if many else ""))
+    if reference:
+        dense = np.linspace(t[0], t[-1], max(2000, 4 * len(t)))
+        _, ref = libration_reference(results, dense, beam)
+        top.plot(*break_wraps(dense, fold_degrees(np.degrees(ref))), color="black", lw=1.0,
+                 ls=(0, (5, 3)), label="rigid rod, eq. 5.4")
+        _, ref_t = libration_reference(results, t, beam)
+        diff = fold_degrees(np.degrees(lam - ref_t))
+        bottom.plot(t, diff, color="tab:red", lw=1.2)
+        bottom.axhline(0.0, color="0.5", lw=0.6)
+        bottom.set_ylabel("flexsat − eq. 5.4\n(deg)")
+        bottom.grid(True, alpha=0.3)
+        top.legend(loc="upper right", fontsize="small", framealpha=0.9)
+    _angle_axis(top, deg)
+    top.set_ylabel(LIBRATION_LABEL)
+    top.grid(True, alpha=0.3)
+    _finish_time_axis(bottom if reference else top, results)
+    period_axis(top, results)
+    fig.suptitle(_title(results, "libration angle λ, from the local vertical to the beam's "
+                        "chord"), fontsize="medium")
+    return fig
+
+
+def _nice(value):
+    """The largest of 1, 2, 5 × 10^k not above ``value`` (at least 1)."""
+    if value <= 1.0:
+        return 1.0
+    k = np.floor(np.log10(value))
+    for m in (5.0, 2.0, 1.0):
+        if m * 10 ** k <= value:
+            return m * 10 ** k
+    return 10 ** k
+
+
+def _scaled_axis(axis, name, size):
+    """Tick labels in units of 10^p (p from ``size``) and the scale in the axis label: an
+    offset or multiplier text would collide with the title."""
+    power = int(np.floor(np.log10(size))) if size >= 1e3 else 0
+    if power:
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v / 10 ** power:g}"))
+    axis.set_label_text(name + (f" (×1e{power})" if power else ""))
+
+
+def orbit(results, times=None):
+    """The far-field path Z(t) in the (e1, e2) plane, equal scale, the central body at the
+    origin and the beams (magnified) at the written steps nearest to ``times`` (default: 12
+    evenly spaced); and the osculating radius, semi-major axis and eccentricity against time."""
+    from .orbit import osculating_elements
+
+    mu = _orbit_mu(results, "orbit")
+    Z = _get(results, "frame/position", "orbit")
+    V = _get(results, "frame/velocity", "orbit")
+    has_beams = "beams" in results.file and len(results.file["beams"]) > 0
+    beams = {name: _get(results, f"beams/{name}/position", "orbit")
+             for name in (results.file["beams"] if has_beams else ())}
+    n = _steps(results, Z, V, *beams.values())
+    t, Z, V = results.time[:n], Z[:n], V[:n]
+    if times is None:
+        count = min(DEFAULT_ORBIT_BEAMS, n)
+        steps = nearest_steps(results, list(np.linspace(t[0], t[-1], count)), n)
+    else:
+        steps = nearest_steps(results, times, n)
+    elements = osculating_elements(Z, V, mu)
+
+    fig = Figure(figsize=(12.0, 6.4), layout="constrained")
+    grid = fig.add_gridspec(1, 2, width_ratios=(1.0, 1.1))
+    ax, hist = fig.add_subplot(grid[0]), fig.add_subplot(grid[1])
+
+    # the path, the central body and the beams
+    r = elements["radius"]
+    span = float(max(np.ptp(Z[:, 0]), np.ptp(Z[:, 1]), 2.0 * r.max())) or 1.0
+    if EARTH_RADIUS < r.min():
+        ax.add_patch(Circle((0.0, 0.0), EARTH_RADIUS, facecolor="#cfe0f0", edgecolor="#6a8caf",
+                            lw=0.8, zorder=0, label="central body (r = 6371 km)"))
+    else:  # the path passes within the disc: the disc would hide it
+        ax.plot(0.0, 0.0, "+", color="0.3", ms=10, mew=1.5, label="central body")
+    ax.plot(Z[:, 0], Z[:, 1], color="tab:blue", lw=1.3, label="far field Z(t)", zorder=2)
+    ax.plot(*Z[0, :2], "o", color="tab:blue", ms=5, mfc="white", zorder=4,
+            label=f"{time_label(results)} {t[0]:.6g}")
+    ax.plot(*Z[-1, :2], "o", color="tab:blue", ms=5, zorder=4,
+            label=f"{time_label(results)} {t[-1]:.6g}")
+    if beams:
+        length = max(float(np.max(np.linalg.norm(b[:n, -1] - b[:n, 0], axis=1)))
+                     for b in beams.values()) or 1.0
+        scale = _nice(0.07 * span / length)
+        cmap = colormaps["Reds"]
+        shades = np.linspace(0.45, 1.0, len(steps)) if len(steps) > 1 else [1.0]
+        for k, shade in zip(steps, shades):
+            for b in beams.values():
+                xy = Z[k, :2] + scale * (b[k, :, :2] - Z[k, :2])
+                ax.plot(*xy.T, color=cmap(shade), lw=2.4, solid_capstyle="round", zorder=3)
+        ax.plot([], [], color=cmap(0.8), lw=2.4, label=f"beam magnified ×{scale:g}, at "
+                f"{len(steps)} times\n(light → dark with time)")
+    _scaled_axis(ax.xaxis, AXIS_NAMES[0], span)
+    _scaled_axis(ax.yaxis, AXIS_NAMES[1], span)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.margins(0.06)
+    ax.grid(True, alpha=0.25)
+    ax.set_title("path of the centre of mass Z, projection on (e1, e2)", fontsize="medium")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncols=2, fontsize="small",
+              frameon=False)
+
+    # osculating elements
+    a = np.where(elements["semi_major_axis"] > 0, elements["semi_major_axis"], np.nan)
+    hist.plot(t, r, color="tab:blue", lw=1.4, label="radius |Z|")
+    hist.plot(t, a, color="tab:blue", lw=1.2, ls="--", label="semi-major axis a")
+    hist.grid(True, alpha=0.3)
+    _scaled_axis(hist.yaxis, "radius, semi-major axis", float(np.nanmax(np.r_[r, a])))
+    low, high = float(np.nanmin(np.r_[r, a])), float(np.nanmax(np.r_[r, a]))
+    if high - low < 0.02 * high:  # a (nearly) circular orbit: not its round-off on full scale
+        hist.set_ylim(0.5 * (low + high) - 0.01 * high, 0.5 * (low + high) + 0.01 * high)
+    ecc = hist.twinx()
+    ecc.plot(t, elements["eccentricity"], color="tab:red", lw=1.2, label="eccentricity e")
+    ecc.set_ylabel("eccentricity", color="tab:red")
+    ecc.tick_params(axis="y", colors="tab:red")
+    top = max(0.05, 1.15 * float(np.nanmax(elements["eccentricity"])))
+    ecc.set_ylim(-0.03 * top, top)
+    handles = hist.get_legend_handles_labels()[0] + ecc.get_legend_handles_labels()[0]
+    hist.legend(handles, [h.get_label() for h in handles], loc="upper center",
+                bbox_to_anchor=(0.5, -0.11), ncols=3, fontsize="small", frameon=False)
+    hist.set_title("osculating orbit of (Z, Ż)", fontsize="medium")
+    _finish_time_axis(hist, results)
+    fig.suptitle(_title(results, "orbit"), fontsize="medium")
+    return fig
+
+
 KINDS = {
     "energy": energy,
     "momentum": momentum,
     "trajectory": trajectory,
     "snapshots": snapshots,
     "iterations": iterations,
+    "libration": libration,
+    "orbit": orbit,
 }
-# kinds of the contract (MODEL_FORMAT.md §2) that this version does not draw yet
-PLANNED = ("libration", "orbit")
 
 # the options each kind accepts (the command line passes only those given)
 OPTIONS = {
@@ -632,14 +890,15 @@ OPTIONS = {
     "trajectory": ("plane", "observer", "points"),
     "snapshots": ("times", "plane", "observer", "trace"),
     "iterations": (),
+    "libration": ("reference",),
+    "orbit": ("times",),
 }
 
 
 def plot(results, kind, **options):
     """The figure of ``kind`` for ``results``; options the kind does not take are an error."""
     if kind not in KINDS:
-        note = " (not available yet)" if kind in PLANNED else ""
-        _fail(results, "KIND", f"unknown plot kind {kind!r}{note}; choose one of "
+        _fail(results, "KIND", f"unknown plot kind {kind!r}; choose one of "
               f"{', '.join(KINDS)}")
     for key, value in options.items():
         if value is not None and key not in OPTIONS[kind]:
