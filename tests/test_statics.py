@@ -175,3 +175,61 @@ tolerance = 1e-12
     # both ends share the position but not the rotation
     ql, qr = system.node_quaternions("left")[-1], system.node_quaternions("right")[-1]
     assert not np.allclose(quat_to_matrix(ql), quat_to_matrix(qr), atol=1e-9)
+
+
+PINNED = section() + f"""
+[model]
+name = "pinned"
+[points]
+A = [0.0, 0.0, 0.0]
+P = [{L}, 0.0, 0.0]
+B = [{2 * L}, 0.0, 0.0]
+[[beams]]
+name = "left"
+from = "A"
+to = "P"
+section = "s"
+elements = 8
+[[beams]]
+name = "right"
+from = "P"
+to = "B"
+section = "s"
+elements = 8
+[[joints]]
+type = "clamp"
+at = "A"
+[[joints]]
+type = "pin"
+at = "P"
+[[joints]]
+type = "clamp"
+at = "B"
+[[loads]]
+at = "P"
+beam = "right"
+moment = [0.0, 0.0, 1e-3]
+[analysis]
+type = "static"
+steps = 1
+tolerance = 1e-12
+"""
+
+
+def test_pin_is_a_hinge_to_the_ground():
+    """Two beams clamped at their far ends and pinned where they meet: a moment on one beam's
+    end at the pin bends that beam alone, exactly as if the other beam were absent, and the
+    pinned–clamped rotation approaches M L / (4 EI)."""
+    system, _ = solve(PINNED)
+    alone = PINNED.replace('from = "A"\nto = "P"', 'from = "A"\nto = "Q"').replace(
+        "A = [0.0, 0.0, 0.0]", "A = [0.0, 0.0, 0.0]\nQ = [5.0, 1.0, 0.0]").replace(
+        'type = "clamp"\nat = "A"', 'type = "clamp"\nat = "A"\n[[joints]]\ntype = "clamp"\n'
+                                    'at = "Q"')
+    single, _ = solve(alone)
+    assert np.allclose(system.d[system.mesh.points["P"]], [L, 0.0, 0.0], atol=1e-15)
+    beams = system.mesh.beams  # rotations from the reference of the two ends at the pin
+    left, right = system.qR[beams["left"].slot_r[-1]], system.qR[beams["right"].slot_r[0]]
+    assert np.abs(left[:3]).max() < 1e-14  # the left beam is not loaded
+    reference = single.qR[single.mesh.beams["right"].slot_r[0]]
+    assert np.allclose(right, reference, rtol=0, atol=1e-15)
+    assert 2 * right[2] == pytest.approx(1e-3 * L / (4 * EI), rel=2e-2)

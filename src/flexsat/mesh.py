@@ -155,7 +155,7 @@ def build_mesh(model):
             point_rot[pname] = {}
         kind = joints.get(pname, "rigid")
         rots = point_rot[pname]
-        if kind == "hinge" or not rots:
+        if kind in ("hinge", "pin") or not rots:  # a pin is a hinge to the ground
             rots[bname] = n_rot
             n_rot += 1
         else:

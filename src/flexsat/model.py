@@ -85,7 +85,10 @@ SCHEMA = {
                           "arc); the beam is then initially curved."),
     },
     "joints[]": {
-        "type": Key("choice", "Joint type.", default="rigid",
+        "type": Key("choice", "Joint type: rigid (all 6 DOFs shared), hinge (shared "
+                    "translation, each beam end its own rotation), clamp (fixed in space, no "
+                    "rotation), pin (fixed position; a hinge to the ground: each beam end "
+                    "rotates freely).", default="rigid",
                     choices=("rigid", "hinge", "clamp", "pin")),
         "at": Key("str", "Point of the joint.", required=True),
     },
@@ -583,10 +586,10 @@ def _check_load(m, ld, where):
     if ld.beam is not None and ld.at not in (beams[ld.beam].start, beams[ld.beam].end):
         raise ModelError(f"{where}.beam", f"beam {ld.beam!r} does not end at point {ld.at!r}")
     if ld.beam is None and ld.moment is not None and np.any(ld.moment) and \
-            any(j.at == ld.at and j.type == "hinge" for j in m.joints) and \
+            any(j.at == ld.at and j.type in ("hinge", "pin") for j in m.joints) and \
             sum((b.start == ld.at) + (b.end == ld.at) for b in m.beams) > 1:
-        raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge: name the beam whose "
-                                          "end takes the moment")
+        raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge or pin: name the beam "
+                                          "whose end takes the moment")
 
 
 def _check_analysis(m):
