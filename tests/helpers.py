@@ -73,7 +73,7 @@ def randomize(sys, rng, translation=0.3, rotation=0.5, times=3):
         delta = np.zeros(sys.mesh.n_dofs)
         nt = sys.mesh.n_trans
         delta[:3 * nt] = translation * rng.normal(size=3 * nt)
-        delta[3 * nt:] = rotation * rng.normal(size=3 * sys.mesh.n_rot)
+        delta[3 * nt:sys.mesh.lambda_offset] = rotation * rng.normal(size=3 * sys.mesh.n_rot)
         delta[sys.mesh.fixed] = 0.0
         sys.update(delta)
 

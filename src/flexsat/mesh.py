@@ -48,6 +48,17 @@ class InertiaPoints:
 
 
 @dataclass
+class Revolutes:
+    """Revolute joints: two beam ends with their own rotation slots a, b, whose relative
+    rotation is held to the joint axis e by g_i = (R_a e)·(R_b p_i) = 0, p_1, p_2 ⊥ e."""
+
+    slot_a: np.ndarray  # (n,)
+    slot_b: np.ndarray  # (n,)
+    axis: np.ndarray  # (n, 3) unit axis e in the reference configuration
+    normals: np.ndarray  # (n, 2, 3) p_1, p_2
+
+
+@dataclass
 class Mesh:
     X: np.ndarray  # (n_trans, 3) reference positions of the translation slots
     n_rot: int
@@ -66,6 +77,7 @@ class Mesh:
     J: np.ndarray  # (ne, 3) diagonal of the section inertia
     fixed: np.ndarray  # (n_dofs,) bool: DOF held by a clamp or pin
     inertia: InertiaPoints
+    revolutes: "Revolutes"
 
     @property
     def n_trans(self):
@@ -73,6 +85,11 @@ class Mesh:
 
     @property
     def n_dofs(self):
+        """Translations, rotations, then two Lagrange multipliers per revolute joint."""
+        return 3 * (self.n_trans + self.n_rot) + 2 * len(self.revolutes.slot_a)
+
+    @property
+    def lambda_offset(self):
         return 3 * (self.n_trans + self.n_rot)
 
     @property
@@ -138,6 +155,18 @@ def _beam_geometry(beam, a, c, where):
     return X, q
 
 
+def _revolutes(joints, point_rot):
+    slots = [list(point_rot[j.at].values()) for j in joints]
+    axes = [_unit(j.axis) for j in joints]
+    normals = []
+    for e in axes:
+        p = _unit(np.cross(e, [1.0, 0, 0] if abs(e[0]) < 0.9 else [0, 1.0, 0]))
+        normals.append([p, np.cross(e, p)])
+    return Revolutes(slot_a=np.array([s[0] for s in slots], int),
+                     slot_b=np.array([s[1] for s in slots], int),
+                     axis=np.array(axes).reshape(-1, 3), normals=np.array(normals).reshape(-1, 2, 3))
+
+
 def build_mesh(model):
     """Nodes, elements, reference state and DOF map of a checked model."""
     joints = {j.at: j.type for j in model.joints}
@@ -155,7 +184,7 @@ def build_mesh(model):
             point_rot[pname] = {}
         kind = joints.get(pname, "rigid")
         rots = point_rot[pname]
-        if kind in ("hinge", "pin") or not rots:  # a pin is a hinge to the ground
+        if kind in ("hinge", "pin", "revolute") or not rots:  # a pin: a hinge to the ground
             rots[bname] = n_rot
             n_rot += 1
         else:
@@ -194,6 +223,7 @@ def build_mesh(model):
             q0_gauss[e, g] = rot.quat_mul(qn[e, 0], rot.quat_exp(GAUSS_XI[g] * phi))
         kappa0[e] = phi / length[e]
         gamma0[e] = rot.quat_to_matrix(q0_mid[e]).T @ dx[e] / length[e] - np.array([0, 0, 1.0])
+    revolute_joints = [j for j in model.joints if j.type == "revolute"]
     rhoA, J = np.array([s.rhoA for s in sec]), np.array([s.J for s in sec])
     masses = model.masses
     mass_t = np.array([point_slot[ms.at] for ms in masses], int)
@@ -215,7 +245,8 @@ def build_mesh(model):
         X=X, n_rot=n_rot, beams=beams, points=point_slot, point_rot=point_rot,
         conn_t=conn_t, conn_r=conn_r, length=length, q0_mid=q0_mid, gamma0=gamma0,
         kappa0=kappa0, C=np.array([s.C for s in sec]), rhoA=rhoA, J=J,
-        fixed=np.zeros(3 * (len(X) + n_rot), bool), inertia=inertia,
+        fixed=np.zeros(3 * (len(X) + n_rot) + 2 * len(revolute_joints), bool),
+        inertia=inertia, revolutes=_revolutes(revolute_joints, point_rot),
     )
     for pname, kind in joints.items():
         if kind in ("clamp", "pin"):

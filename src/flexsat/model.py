@@ -88,9 +88,12 @@ SCHEMA = {
         "type": Key("choice", "Joint type: rigid (all 6 DOFs shared), hinge (shared "
                     "translation, each beam end its own rotation), clamp (fixed in space, no "
                     "rotation), pin (fixed position; a hinge to the ground: each beam end "
-                    "rotates freely).", default="rigid",
-                    choices=("rigid", "hinge", "clamp", "pin")),
+                    "rotates freely), revolute (two beam ends, shared translation, relative "
+                    "rotation about `axis` only).", default="rigid",
+                    choices=("rigid", "hinge", "clamp", "pin", "revolute")),
         "at": Key("str", "Point of the joint.", required=True),
+        "axis": Key("vec3", "Revolute joint: the axis of the relative rotation, in the "
+                    "reference configuration."),
     },
     "masses[]": {
         "at": Key("str", "Point carrying the mass.", required=True),
@@ -179,6 +182,7 @@ class Beam:
 class Joint:
     at: str
     type: str = "rigid"
+    axis: np.ndarray | None = None
 
 
 @dataclass
@@ -541,6 +545,15 @@ def _check_model(m):
             raise ModelError(f"joints[{i}].at", f"point {j.at!r} already has a joint "
                              f"(joints[{seen[j.at]}]): conflicting joints")
         seen[j.at] = i
+        ends = sum((b.start == j.at) + (b.end == j.at) for b in m.beams)
+        if j.type == "revolute":
+            if j.axis is None or not np.any(j.axis):
+                raise ModelError(f"joints[{i}].axis", "a revolute joint needs a non-zero axis")
+            if ends != 2:
+                raise ModelError(f"joints[{i}].at", f"a revolute joint joins two beam ends; "
+                                 f"{ends} end(s) meet at {j.at!r}")
+        elif j.axis is not None:
+            raise ModelError(f"joints[{i}].axis", "only a revolute joint takes an axis")
     for i, ms in enumerate(m.masses, 1):
         if ms.at not in m.points:
             raise ModelError(f"masses[{i}].at", f"no point named {ms.at!r} in [points]")
@@ -586,7 +599,7 @@ def _check_load(m, ld, where):
     if ld.beam is not None and ld.at not in (beams[ld.beam].start, beams[ld.beam].end):
         raise ModelError(f"{where}.beam", f"beam {ld.beam!r} does not end at point {ld.at!r}")
     if ld.beam is None and ld.moment is not None and np.any(ld.moment) and \
-            any(j.at == ld.at and j.type in ("hinge", "pin") for j in m.joints) and \
+            any(j.at == ld.at and j.type in ("hinge", "pin", "revolute") for j in m.joints) and \
             sum((b.start == ld.at) + (b.end == ld.at) for b in m.beams) > 1:
         raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge or pin: name the beam "
                                           "whose end takes the moment")

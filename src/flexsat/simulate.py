@@ -15,6 +15,7 @@ from .assembly import Assembler, SingularTangent
 from .element import element_forces, update_configuration
 from .farfield import FloatingFrame, InertialFrame
 from .gravity import EXACT, FULL, TAYLOR2, gravity_forces
+from . import joints
 from .integrators import Integrator, generalized_alpha
 from .loads import build_loads, distributed_follower, point_follower
 from .mesh import build_mesh
@@ -86,6 +87,10 @@ class System:
         self.energy = self.potential = 0.0
         self.repositionings = 0
         self.free_flying = a.type == "dynamic" and not mesh.fixed.any()
+        # Lagrange multipliers of the revolute joints, and the scale of their rows
+        self.lam = np.zeros(2 * len(mesh.revolutes.slot_a))
+        self.joint_scale = float(np.median(mesh.C[:, 3:].max(axis=1) / mesh.length))
+        self.constraint = np.zeros((len(mesh.revolutes.slot_a), 2))
         self.rotation_history = []
         # the round-off floor of the residual: the strains of stiff elements lose ε of the
         # chord, and their resultants ε C; the residual cannot be trusted below that
@@ -115,6 +120,10 @@ class System:
             if self.gravity_law is not None:  # translational blocks of the inertia points
                 rows.append(inertia_rows[0])
                 cols.append(inertia_cols[0])
+        if len(m.revolutes.slot_a):  # last: the initial-acceleration solve keeps them
+            joint_rows, joint_cols = joints.pattern(m)
+            rows += joint_rows
+            cols += joint_cols
         self.assembler = Assembler(m.n_dofs, m.fixed,
                                    np.concatenate([r.ravel() for r in rows]),
                                    np.concatenate([c.ravel() for c in cols]))
@@ -153,6 +162,11 @@ class System:
             r_g, v_g = self.gravity()
             r += r_g
             values.append(v_g)
+        if len(m.revolutes.slot_a):
+            r_j, self.constraint, v_j = joints.constraint_terms(m, self.qR, self.lam,
+                                                                self.joint_scale)
+            r += r_j
+            values += v_j
         return r, np.concatenate(values), force_scale
 
     def gravity(self):
@@ -185,7 +199,7 @@ class System:
             F -= self.res_df[:, [0, 1, 2, 6, 7, 8]].reshape(-1, 2, 3).sum(axis=(0, 1))
         return F
 
-    STATE = ("d", "qR", "qP", "KP", "qI")
+    STATE = ("d", "qR", "qP", "KP", "qI", "lam")
 
     def snapshot(self):
         """A copy of the configuration (to restore after a trial)."""
@@ -240,7 +254,7 @@ class System:
         mass = m.lumped_mass()
         centre = mass @ self.d / mass.sum()
         delta = np.zeros(m.n_dofs)
-        delta[3 * m.n_trans:] = np.tile(theta, m.n_rot)
+        delta[3 * m.n_trans:m.lambda_offset] = np.tile(theta, m.n_rot)
         self.update(delta)
         self.d[...] = centre + shift + (self.d - centre) @ expm(theta).T
 
@@ -254,6 +268,7 @@ class System:
         m = self.mesh
         update_configuration(delta, m.n_trans, self.d, self.qR, self.qP, self.KP, self.qI,
                              m.conn_r, m.length, m.inertia.slot_r, m.inertia.N)
+        self.lam += delta[m.lambda_offset:]
 
     # -- solution
     def newton(self, t, tol, max_iterations):
@@ -403,6 +418,11 @@ def set_initial_conditions(system):
     values = np.zeros(system.assembler.keep.size)
     mass_values = ig.mass_values(system)
     values[system.n_static_values:system.n_static_values + mass_values.size] = mass_values
+    if len(m.revolutes.slot_a):  # accelerations compatible with the joints: B [a; α] = 0
+        _, _, (hess, coupling, transposed) = joints.constraint_terms(m, system.qR, system.lam,
+                                                                     system.joint_scale)
+        values[values.size - coupling.size - transposed.size:] = np.concatenate(
+            [coupling, transposed])
     free = system.assembler.free
     try:
         x = np.zeros(m.n_dofs)
@@ -412,7 +432,8 @@ def set_initial_conditions(system):
                           "inertia (rhoJ1, rhoJ2, rhoJ3)", [float(np.linalg.norm(r[free]))],
                           time=0.0) from None
     ig.set_initial_accelerations(system, x[:3 * m.n_trans].reshape(-1, 3),
-                                 x[3 * m.n_trans:].reshape(-1, 3))
+                                 x[3 * m.n_trans:m.lambda_offset].reshape(-1, 3))
+    system.lam[...] = x[m.lambda_offset:]
 
 
 REPOSITION_TOLERANCE = 1e-3  # of the structure's size: |r| beyond this re-centres the frame

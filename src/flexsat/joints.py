@@ -1,0 +1,64 @@
+"""Revolute joints by Lagrange multipliers (issue: a true 3D revolute, THEORY §6 CHECK).
+
+Two beam ends share a translation slot and have rotation slots a, b with rotations R_a, R_b
+from the reference. With the joint axis e and two unit normals p_1, p_2 ⊥ e (reference
+configuration), the constraints g_i = (R_a e)·(R_b p_i) = 0 keep e fixed in both ends, leaving
+one relative rotation about it. With spatial increments, δg_i = c_i·(δθ_a − δθ_b),
+c_i = (R_a e) × (R_b p_i). The multipliers λ_i add s λ_i c_i to the moment residual of a and
+subtract it from b; the constraint rows are s g_i, with s a rotational stiffness of the model
+that balances the saddle-point matrix. Linearizing c_i once more (Δ(R e) = Δθ × R e) gives the
+blocks s λ_i hat(p_b) hat(e_a) (aa), −s λ_i hat(e_a) hat(p_b) (ab), and their negatives for b.
+"""
+
+import numpy as np
+
+from .rotations import hat, quat_to_matrix
+
+
+def pattern(mesh):
+    """Rows and columns of the constraint blocks: θθ (n, 2, 2, 3, 3), θλ (n, 2, 3, 2) and
+    λθ (n, 2, 2, 3)."""
+    rv = mesh.revolutes
+    n = len(rv.slot_a)
+    th = np.stack([mesh.dofs_r(rv.slot_a), mesh.dofs_r(rv.slot_b)], 1)  # (n, 2, 3)
+    lam = mesh.lambda_offset + 2 * np.arange(n)[:, None] + np.arange(2)  # (n, 2)
+    rows = [np.broadcast_to(th[:, :, None, :, None], (n, 2, 2, 3, 3)),
+            np.broadcast_to(th[:, :, :, None], (n, 2, 3, 2)),
+            np.broadcast_to(lam[:, :, None, None], (n, 2, 2, 3))]
+    cols = [np.broadcast_to(th[:, None, :, None, :], (n, 2, 2, 3, 3)),
+            np.broadcast_to(lam[:, None, None, :], (n, 2, 3, 2)),
+            np.broadcast_to(th[:, None, :, :], (n, 2, 2, 3))]
+    return rows, cols
+
+
+def constraint_terms(mesh, qR, lam, scale):
+    """Residual (all DOFs), the constraint values g (n, 2), and the tangent values
+    (θθ, θλ, λθ) in the order of :func:`pattern`."""
+    rv = mesh.revolutes
+    n = len(rv.slot_a)
+    r = np.zeros(mesh.n_dofs)
+    g = np.zeros((n, 2))
+    hess = np.zeros((n, 2, 2, 3, 3))
+    coupling = np.zeros((n, 2, 3, 2))
+    for k in range(n):
+        ea = quat_to_matrix(qR[rv.slot_a[k]]) @ rv.axis[k]
+        Rb = quat_to_matrix(qR[rv.slot_b[k]])
+        a, b = mesh.dofs_r(rv.slot_a[k]), mesh.dofs_r(rv.slot_b[k])
+        for i in range(2):
+            pb = Rb @ rv.normals[k, i]
+            c = np.cross(ea, pb)
+            g[k, i] = ea @ pb
+            li = lam[2 * k + i]
+            r[a] += scale * li * c
+            r[b] -= scale * li * c
+            coupling[k, 0, :, i] = scale * c
+            coupling[k, 1, :, i] = -scale * c
+            H_aa = scale * li * hat(pb) @ hat(ea)
+            H_ab = -scale * li * hat(ea) @ hat(pb)
+            hess[k, 0, 0] += H_aa
+            hess[k, 0, 1] += H_ab
+            hess[k, 1, 0] -= H_aa
+            hess[k, 1, 1] -= H_ab
+    r[mesh.lambda_offset:] = scale * g.ravel()
+    transposed = coupling.transpose(0, 3, 1, 2)  # (n, 2 λ, 2 ends, 3)
+    return r, g, (hess.ravel(), coupling.ravel(), transposed.ravel())
