@@ -4,8 +4,8 @@ from importlib.resources import files
 
 import numpy as np
 
-from flexsat import loads_model
-from flexsat.simulate import System
+from flexsat import load_model, loads_model
+from flexsat.simulate import System, solve_dynamic
 
 
 EXAMPLES = files("flexsat") / "examples"  # the examples as shipped in the package
@@ -108,3 +108,25 @@ def tangent(sys, t):
 
 def rel_err(A, B):
     return np.linalg.norm(A - B) / np.linalg.norm(B)
+
+
+def example(name, **analysis):
+    """A shipped example, with [analysis] keys overridden."""
+    model = load_model(EXAMPLES / f"{name}.toml")
+    for key, value in analysis.items():
+        setattr(model.analysis, key, value)
+    return model
+
+
+def history(model):
+    """(times, output records, final system) of a dynamic run."""
+    system = System(model)
+    times, records = [], []
+    for t, result in solve_dynamic(system):
+        times.append(t)
+        records.append(system.record(t, result))
+    return np.array(times), records, system
+
+
+def series(records, key):
+    return np.array([r[key] for r in records])

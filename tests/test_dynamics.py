@@ -5,34 +5,18 @@ import pytest
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
-from flexsat import load_model, loads_model
+from flexsat import loads_model
 from flexsat.model import History, Load
 from flexsat.rotations import quat_exp, quat_mul
-from flexsat.simulate import System, solve_dynamic
+from flexsat.simulate import System
 
-from helpers import EXAMPLES, fd_tangent, randomize, rel_err, section, tangent
+from helpers import (example, fd_tangent, history, randomize, rel_err, section, series,
+                     tangent)
 from test_tangents import FRAME, LOADS
 
 
 def flying_beam(**analysis):
-    model = load_model(EXAMPLES / "flying-beam-3d.toml")
-    for key, value in analysis.items():
-        setattr(model.analysis, key, value)
-    return model
-
-
-def history(model):
-    """(times, records) of a dynamic run."""
-    system = System(model)
-    times, records = [], []
-    for t, result in solve_dynamic(system):
-        times.append(t)
-        records.append(system.record(t, result))
-    return np.array(times), records, system
-
-
-def series(records, key):
-    return np.array([r[key] for r in records])
+    return example("flying-beam-3d", **analysis)
 
 
 # ----------------------------------------------------------------------------- tangent

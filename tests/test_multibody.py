@@ -3,31 +3,10 @@
 import numpy as np
 import pytest
 
-from flexsat import load_model
 from flexsat.rotations import quat_to_matrix
-from flexsat.simulate import System, solve_dynamic
 
-from helpers import EXAMPLES
-
-
-def example(name, **analysis):
-    model = load_model(EXAMPLES / f"{name}.toml")
-    for key, value in analysis.items():
-        setattr(model.analysis, key, value)
-    return model
-
-
-def run(model):
-    system = System(model)
-    times, records = [], []
-    for t, result in solve_dynamic(system):
-        times.append(t)
-        records.append(system.record(t, result))
-    return np.array(times), records, system
-
-
-def series(records, key):
-    return np.array([r[key] for r in records])
+from helpers import example, series
+from helpers import history as run
 
 
 def end_triad(records, beam, end):

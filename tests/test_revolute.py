@@ -1,7 +1,6 @@
 """Revolute joints (Lagrange multipliers): one relative rotation about the axis."""
 
 import numpy as np
-import pytest
 
 from flexsat import loads_model
 from flexsat.rotations import quat_to_matrix

@@ -10,17 +10,14 @@ from flexsat.farfield import FloatingFrame, kepler_step, rk4_step
 from flexsat.gravity import EXACT, FULL, TAYLOR2, gravity_forces
 from flexsat.simulate import System, reposition, set_initial_conditions, solve_dynamic
 
-from helpers import EXAMPLES, fd_tangent, randomize, rel_err
+from helpers import EXAMPLES, example, fd_tangent, randomize, rel_err
 
 MU, R1 = 3.984e14, 7.0e6
 N1 = np.sqrt(MU / R1**3)  # orbital rate of the lower orbit
 
 
 def satellite(**analysis):
-    model = load_model(EXAMPLES / "satellite-libration.toml")
-    for key, value in analysis.items():
-        setattr(model.analysis, key, value)
-    return model
+    return example("satellite-libration", **analysis)
 
 
 def libration_angle(system):

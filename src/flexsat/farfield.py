@@ -1,4 +1,4 @@
-"""The far field Z(t): origin of the rotationally fixed floating frame (THEORY §3.1, §3.3, §4.1–4.3).
+"""The far field Z(t): origin of the rotationally fixed floating frame (THEORY §3.1–4.3).
 
 Z̈ = −μ Z/|Z|³ + F(t, Λ_n)/M_tot (seed eq. 3.6a; without a central body μ = 0 and the frame
 follows the centre of mass, eq. 5.1). Z is integrated by classical RK4 with the rotations frozen

@@ -14,7 +14,8 @@ rotation slots carry the same kinematics for output.
 import numpy as np
 from numba import njit
 
-from .rotations import cross, hat, quat_conj, quat_log, quat_mul, quat_to_matrix, tangent_inv
+from .rotations import (cross, hat, quat_conj, quat_log, quat_mul, quat_to_matrix,
+                        quats_to_matrices, tangent_inv)
 
 
 def generalized_alpha(rho_inf):
@@ -137,7 +138,7 @@ class Integrator:
         """Values of the mass operator M⁰ = ∫ N_I N_J diag(A_ρ 1, I_ρ) (THEORY §4.14)."""
         ip = system.mesh.inertia
         trans = self.mass_blocks[:, :, :, None, None] * np.eye(3)
-        Lam = np.array([quat_to_matrix(q) for q in system.qI]).reshape(-1, 3, 3)
+        Lam = quats_to_matrices(system.qI)
         Irho = Lam @ ip.J @ Lam.transpose(0, 2, 1)  # I_ρ = Λ J Λ^T
         share = ip.weight[:, None, None] * ip.N[:, :, None] * ip.N[:, None, :]
         rot = share[..., None, None] * Irho[:, None, None]

@@ -164,7 +164,8 @@ def _revolutes(joints, point_rot):
         normals.append([p, np.cross(e, p)])
     return Revolutes(slot_a=np.array([s[0] for s in slots], int),
                      slot_b=np.array([s[1] for s in slots], int),
-                     axis=np.array(axes).reshape(-1, 3), normals=np.array(normals).reshape(-1, 2, 3))
+                     axis=np.array(axes).reshape(-1, 3),
+                     normals=np.array(normals).reshape(-1, 2, 3))
 
 
 def build_mesh(model):

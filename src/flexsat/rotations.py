@@ -147,16 +147,7 @@ def matrix_to_quat(m):
 @njit(cache=True)
 def tangent(theta):
     """T(θ) = 1 + b θ^ + c θ^², the spatial differential of exp (THEORY §1.5)."""
-    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
-    s = _sinc_half(t)
-    b = 0.5 * s * s
-    if t < _SERIES_T:
-        t2 = t * t
-        c = 1.0 / 6.0 + t2 * (
-            -1.0 / 120.0 + t2 * (1.0 / 5040.0 + t2 * (-1.0 / 362880.0 + t2 / 39916800.0))
-        )
-    else:
-        c = (t - np.sin(t)) / t**3
+    b, c = tangent_coefficients(np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2))
     h = hat(theta)
     return np.eye(3) + b * h + c * (h @ h)
 
@@ -241,8 +232,8 @@ def rotate_quat_inplace(q, tx, ty, tz):
 
 @njit(cache=True)
 def tangent_coefficients(t):
-    """b = s²/2 and c = (θ − sin θ)/θ³ of T(θ) = 1 + b θ^ + c θ^² at t = |θ|, with the same
-    series as tangent() (THEORY §1.5)."""
+    """b = s²/2 and c = (θ − sin θ)/θ³ of T(θ) = 1 + b θ^ + c θ^² at t = |θ|, with the
+    series of THEORY §1.5 below |θ| = 0.1."""
     s = _sinc_half(t)
     b = 0.5 * s * s
     if t < _SERIES_T:
@@ -273,6 +264,5 @@ def tangent_transpose_apply(theta, v):
 
 
 def quats_to_matrices(q):
-    """(n, 4) quaternions to (n, 3, 3) matrices, vectorized (for post-processing)."""
-    q = np.asarray(q, dtype=float)
-    return np.stack([quat_to_matrix(qi) for qi in q.reshape(-1, 4)]).reshape(q.shape[:-1] + (3, 3))
+    """(n, 4) quaternions to (n, 3, 3) matrices."""
+    return np.array([quat_to_matrix(qi) for qi in q]).reshape(-1, 3, 3)

@@ -20,7 +20,7 @@ from .integrators import Integrator, generalized_alpha
 from .loads import build_loads, distributed_follower, point_follower
 from .mesh import build_mesh
 from .results import ResultsWriter
-from .rotations import expm, quat_conj, quat_log, quat_mul, quat_to_matrix
+from .rotations import expm, quat_conj, quat_log, quat_mul, quat_to_matrix, quats_to_matrices
 
 ROUNDOFF_INCREMENT = 1.0e-12  # relative: a Newton increment this small is at round-off
 ROUNDOFF_RESIDUAL = 1.0e-13  # relative to the force scale: a residual at round-off
@@ -227,7 +227,7 @@ class System:
         if len(self.rotation_history) == 2:
             theta = 2 * self.rotation_history[-1] - self.rotation_history[-2]
         else:
-            R = _matrices(ig.qR)
+            R = quats_to_matrices(ig.qR)
             w = np.einsum("rij,rj->ri", R, ig.WR).mean(axis=0)
             alpha = np.einsum("rij,rj->ri", R, ig.aR).mean(axis=0)
             theta = h * w + h * h * (0.5 - b) * alpha
@@ -320,7 +320,7 @@ class System:
         zero = np.zeros_like(self.d)
         v = zero if ig is None else ig.v
         w = zero[:m.n_rot] if ig is None else np.einsum(
-            "rij,rj->ri", _matrices(self.qR), ig.WR)  # spatial w at the rotation slots
+            "rij,rj->ri", quats_to_matrices(self.qR), ig.WR)  # spatial w at the rotation slots
         out = {"time": t, "frame/position": Z, "frame/velocity": V,
                "energy/strain": self.energy, "energy/potential": self.potential,
                "solver/iterations": newton.iterations, "solver/residual": newton.residual}
@@ -334,7 +334,7 @@ class System:
                                             + ip.weight @ np.einsum("pi,pi->p", WI, JW))
         out["momentum/linear"] = mass @ xdot
         out["momentum/angular"] = mass @ np.cross(x, xdot) + ip.weight @ np.einsum(
-            "pij,pj->pi", _matrices(self.qI), JW)
+            "pij,pj->pi", quats_to_matrices(self.qI), JW)
         for name, nodes in m.beams.items():
             d = self.d[nodes.slot_t]
             out[f"beams/{name}/position"] = Z + d
@@ -348,10 +348,6 @@ class System:
             out[f"points/{name}/position"] = Z + self.d[slot]
             out[f"points/{name}/relative_position"] = self.d[slot]
         return out
-
-
-def _matrices(quats):
-    return np.array([quat_to_matrix(q) for q in quats]).reshape(-1, 3, 3)
 
 
 def solve_static(system):
