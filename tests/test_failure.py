@@ -1,26 +1,49 @@
-"""A failing solve exits 1 with a clear reason and keeps every step computed so far."""
+"""Newton failures: the step is cut back and recovers; a final failure exits 1 with a clear
+reason and keeps every step computed so far."""
 
 import h5py
 import numpy as np
 
+from flexsat import loads_model
 from flexsat.cli import main
+from flexsat.simulate import MAX_CUTS, System, solve_static
 
 from helpers import cantilever
 
 
-def test_failed_step_keeps_earlier_results(tmp_path, capsys):
-    # a gentle ramp to λ = 0.5, then a jump to a load that 8 Newton iterations cannot reach
+def jump(value, iterations):
+    """A gentle ramp to λ = 0.5, then a jump of the tip load to `value` at λ = 0.75."""
     text = cantilever(elements=4, steps=4, tip='force = [0.0, 1.0, 0.0]\nhistory = "jump"',
-                      extra="[histories.jump]\nt = [0.0, 0.5, 0.75]\nvalue = [0.0, 0.5, 5e4]\n")
-    text = text.replace("max_iterations = 40", "max_iterations = 8")
+                      extra=f"[histories.jump]\nt = [0.0, 0.5, 0.75]\nvalue = [0.0, 0.5, "
+                            f"{value}]\n")
+    return text.replace("max_iterations = 40", f"max_iterations = {iterations}")
+
+
+def test_cut_back_recovers_and_outputs_stay_on_the_grid():
+    """A load jump that 8 Newton iterations cannot take in one step (it needs 21) is taken in
+    sub-steps, the step grows back once the going is easy, and the results are those of a run
+    that never needed to cut back."""
+    system = System(loads_model(jump(30.0, 8)))
+    steps = list(solve_static(system))
+    assert np.allclose([t for t, _ in steps], [0.0, 0.25, 0.5, 0.75, 1.0])
+    assert steps[3][1].iterations > 8  # several sub-steps in [0.5, 0.75]
+    assert system.step == 0.25  # grown back to the grid step in [0.75, 1]
+    reference = System(loads_model(jump(30.0, 40)))
+    list(solve_static(reference))
+    assert np.allclose(system.d, reference.d, rtol=0, atol=1e-9)
+
+
+def test_failed_step_keeps_earlier_results(tmp_path, capsys):
     model = tmp_path / "m.toml"
-    model.write_text(text)
+    model.write_text(jump(5e4, 8))
     out = tmp_path / "m.h5"
     assert main(["run", str(model), "-o", str(out), "--quiet"]) == 1
     err = capsys.readouterr().err
-    assert "time 0.75" in err and "residual history" in err and "Traceback" not in err
+    assert f"halving the step {MAX_CUTS} times" in err and "residual history" in err
+    assert "step at time 0.5" in err and "Traceback" not in err
+    assert "largest residual at beam 'beam'" in err
     with h5py.File(out, "r") as f:
         assert f.attrs["status"] == "failed"
-        assert "time 0.75" in f.attrs["message"]
+        assert "step at time 0.5" in f.attrs["message"]
         assert np.allclose(f["time"][()], [0.0, 0.25, 0.5])
         assert f["beams/beam/position"].shape == (3, 5, 3)

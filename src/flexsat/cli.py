@@ -1,6 +1,6 @@
 """Command line (MODEL_FORMAT.md §2): a thin shell over the Python API.
 
-Commands: run, check, plot.
+Commands: run, check, plot, info, examples, export, animate (docs/cli.md).
 
 Exit codes: 0 success, 1 the solve failed (results so far kept), 2 bad input.
 """
@@ -146,6 +146,166 @@ def cmd_plot(args):
     return 0
 
 
+# --------------------------------------------------------------------------- info
+def _info_lines(file, path):
+    """What a results file (an open h5py.File) holds, as lines of text."""
+    import tomllib
+
+    attrs = file.attrs
+
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else str(v)
+
+    try:
+        model = tomllib.loads(text(attrs.get("model", ""))).get("model", {})
+    except tomllib.TOMLDecodeError:
+        model = {}
+    name, description = model.get("name"), model.get("description")
+    lines = [f"file       {path}"]
+    lines.append("model      " + (str(name) if name else "(unknown: the file keeps no model "
+                                  "text)") + (f" — {description}" if description else ""))
+    analysis = text(attrs.get("analysis", "unknown"))
+    lines.append(f"analysis   {analysis}")
+    message = text(attrs.get("message", ""))
+    lines.append(f"status     {text(attrs.get('status', 'unknown'))}"
+                 + (f": {message}" if message else ""))
+    t = file["time"][()] if "time" in file else np.empty(0)
+    label = "load factor" if analysis == "static" else "time"
+    lines.append(f"steps      {len(t)} written" + (f", {label} {t[0]:.6g} to {t[-1]:.6g}"
+                                                    if len(t) else ""))
+    beams = list(file["beams"]) if "beams" in file else []
+    parts = []
+    for b in beams:
+        group = file["beams"][b]
+        k = len(group["reference"]) if "reference" in group else None
+        parts.append(f"{b} ({k} nodes, {k - 1} elements)" if k else b)
+    lines.append(f"beams      {len(beams)}" + (f": {', '.join(parts)}" if parts else ""))
+    points = list(file["points"]) if "points" in file else []
+    lines.append(f"points     {len(points)}" + (f": {', '.join(points)}" if points else ""))
+    datasets = [f"/{key}" for key in file if not hasattr(file[key], "keys")]  # at the root
+    for key in file:
+        group = file[key]
+        if not hasattr(group, "keys") or not len(group):
+            continue
+        children = list(group)
+        if all(hasattr(group[c], "keys") for c in children):  # /beams/NAME, /points/NAME
+            names = sorted({d for c in children for d in group[c]})
+            datasets.append(f"/{key}/NAME: {', '.join(names)}")
+        else:
+            datasets.append(f"/{key}: {', '.join(children)}")
+    lines.append("datasets   " + ("\n           ".join(datasets) if datasets else "none"))
+    solver = file.get("solver", {})
+    stats = []
+    if "iterations" in solver and len(solver["iterations"]):
+        its = solver["iterations"][()]
+        stats.append(f"Newton iterations {int(its.sum())} in all, mean {its.mean():.3g} per "
+                     f"written step, max {int(its.max())}")
+    if "residual" in solver and len(solver["residual"]):
+        res = solver["residual"][()].astype(float)
+        if np.any(np.isfinite(res)):
+            worst = int(np.nanargmax(res))
+            at = f" (at {label} {t[worst]:.6g})" if worst < len(t) else ""
+            stats.append(f"max final residual {res[worst]:.3e}{at}")
+    lines.append("solver     " + ("\n           ".join(stats) if stats else "no statistics"))
+    if "repositionings" in attrs:
+        lines.append(f"repositionings  {int(attrs['repositionings'])} (re-centrings of the "
+                     "floating frame)")
+    return lines
+
+
+def cmd_info(args):
+    try:
+        results = _open_results(args.results)
+    except ModelError as exc:
+        if exc.key != "/time":
+            raise
+        import h5py  # a run that has not written its first step yet: still worth a summary
+
+        results = None
+        file = h5py.File(args.results, "r")
+    else:
+        file = results.file
+    try:
+        print("\n".join(_info_lines(file, args.results)))
+    finally:
+        file.close()
+    return 0
+
+
+# --------------------------------------------------------------------------- examples
+def _examples():
+    """{name: (path, one-line description)} of the built-in example models."""
+    import tomllib
+    from importlib.resources import files
+
+    found = {}
+    for path in sorted(files("flexsat").joinpath("examples").iterdir(), key=lambda p: p.name):
+        if not path.name.endswith(".toml"):
+            continue
+        try:
+            model = tomllib.loads(path.read_text(encoding="utf-8")).get("model", {})
+        except tomllib.TOMLDecodeError:
+            model = {}
+        description = " ".join(str(model.get("description", "")).split())
+        found[path.name[: -len(".toml")]] = (path, description)
+    return found
+
+
+def cmd_examples(args):
+    examples = _examples()
+    if args.name is None:
+        if args.to is not None:
+            raise ModelError("--to", "name the example to copy (flexsat examples NAME --to "
+                             "DIR)")
+        width = max(len(n) for n in examples)
+        for name, (_, description) in examples.items():
+            print(f"{name:<{width}}  {description}".rstrip())
+        return 0
+    name = args.name.removesuffix(".toml")
+    if name not in examples:
+        raise ModelError("NAME", f"no example {args.name!r}; the examples are "
+                         f"{', '.join(examples)}")
+    source = examples[name][0]
+    if args.to is None:  # no directory: the model text on stdout
+        sys.stdout.write(source.read_text(encoding="utf-8"))
+        return 0
+    directory = Path(args.to)
+    target = directory / f"{name}.toml"
+    if directory.exists() and not directory.is_dir():
+        raise ModelError("--to", f"{directory} exists and is not a directory")
+    if target.exists() and not args.force:
+        raise ModelError("--to", f"{target} exists; use --force to overwrite it")
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(source.read_bytes())
+    except OSError as exc:
+        raise ModelError("--to", f"cannot write {target}: {exc}") from None
+    print(target)
+    return 0
+
+
+# --------------------------------------------------------------------------- export, animate
+def cmd_export(args):
+    from .post.vtk import export_vtk
+
+    with _open_results(args.results) as results:
+        pvd, steps = export_vtk(results, args.vtk, ascii=args.ascii)
+    print(f"{pvd} ({steps} steps)")
+    return 0
+
+
+def cmd_animate(args):
+    from .post.animate import animate
+
+    src = Path(args.results)
+    out = Path(args.output) if args.output else src.with_suffix(".gif")
+    with _open_results(args.results) as results:
+        frames = animate(results, out, plane=args.plane, observer=args.observer,
+                         fps=args.fps, every=args.every, dpi=args.dpi)
+    print(f"{out} ({frames} frames)")
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="flexsat", description="Dynamics of flexible "
                                      "spacecraft and multibody systems of geometrically exact "
@@ -185,6 +345,40 @@ def main(argv=None):
                    help="libration: also the rigid-rod libration equation (seed eq. 5.4) from "
                    "the file's initial state, and the difference from it")
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("info", help="what a results file holds, its status and solver "
+                       "statistics")
+    p.add_argument("results", help="results file (HDF5)")
+    p.set_defaults(func=cmd_info)
+    p = sub.add_parser("examples", help="list the built-in examples, or copy one out",
+                       description="Without NAME: list the built-in example models. With NAME "
+                       "and --to DIR: copy NAME.toml into DIR; with NAME alone: print it.")
+    p.add_argument("name", nargs="?", metavar="NAME", help="an example's name")
+    p.add_argument("--to", metavar="DIR", help="directory to copy the example into (created "
+                   "if missing)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_examples)
+    p = sub.add_parser("export", help="export a results file for ParaView (.vtu per written "
+                       "step and a .pvd series)")
+    p.add_argument("results", help="results file (HDF5)")
+    p.add_argument("--vtk", metavar="DIR", required=True,
+                   help="directory for the .vtu files and the .pvd series (created if missing)")
+    p.add_argument("--ascii", action="store_true",
+                   help="ASCII data arrays (default: inline base64 binary)")
+    p.set_defaults(func=cmd_export)
+    p = sub.add_parser("animate", help="a movie of the deformed beams over the written steps")
+    p.add_argument("results", help="results file (HDF5)")
+    p.add_argument("-o", "--output", metavar="MOVIE",
+                   help="movie file, .gif or .mp4 (mp4 needs ffmpeg; default: RESULTS.gif "
+                   "beside the results file)")
+    p.add_argument("--plane", default="12", help="projection plane 12, 23 or 13, or 3d for a "
+                   "perspective view (default 12)")
+    p.add_argument("--observer", default="inertial", help="inertial (default) or floating "
+                   "(relative to the floating frame)")
+    p.add_argument("--fps", type=float, default=20.0, help="frames per second (default 20)")
+    p.add_argument("--every", type=int, help="draw every n-th written step (default: all of "
+                   "them, evenly thinned to at most 300 frames)")
+    p.add_argument("--dpi", type=float, default=100.0, help="resolution (default 100)")
+    p.set_defaults(func=cmd_animate)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

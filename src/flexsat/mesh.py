@@ -102,6 +102,20 @@ class Mesh:
     def dofs_r(self, slot):
         return 3 * (self.n_trans + np.asarray(slot))[..., None] + np.arange(3)
 
+    def describe_dof(self, dof):
+        """'beam NAME node k (translation e2)' for a global DOF, for messages."""
+        dof = int(dof)
+        if dof >= self.lambda_offset:
+            return f"revolute joint {(dof - self.lambda_offset) // 2 + 1} (multiplier)"
+        rotation = dof >= 3 * self.n_trans
+        slot = (dof - 3 * self.n_trans) // 3 if rotation else dof // 3
+        for name, nodes in self.beams.items():
+            found = np.flatnonzero((nodes.slot_r if rotation else nodes.slot_t) == slot)
+            if found.size:
+                return (f"beam {name!r} node {found[0]} "
+                        f"({'rotation' if rotation else 'translation'} e{dof % 3 + 1})")
+        return f"DOF {dof}"
+
     def element_dofs(self):
         """(ne, 12) global DOFs in element order (u1, θ1, u2, θ2)."""
         t, r = self.dofs_t(self.conn_t), self.dofs_r(self.conn_r)

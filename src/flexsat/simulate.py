@@ -31,11 +31,12 @@ class SolverError(RuntimeError):
     """A step failed to converge; carries the residual history."""
 
     def __init__(self, message, history, time=None):
-        self.history, self.time = history, time
+        self.history, self.time, self.cuts = history, time, 0
         super().__init__(message)
 
     def describe(self):
-        return (f"step at time {self.time:g} failed: {self}; residual history "
+        cut = f" (after halving the step {self.cuts} times)" if self.cuts else ""
+        return (f"step at time {self.time:g} failed{cut}: {self}; residual history "
                 + ", ".join(f"{h:.3e}" for h in self.history))
 
 
@@ -87,6 +88,7 @@ class System:
         self.energy = self.potential = 0.0
         self.repositionings = 0
         self.free_flying = a.type == "dynamic" and not mesh.fixed.any()
+        self.step = None  # the current (sub-)step size: grid step, or less after a cut-back
         # Lagrange multipliers of the revolute joints, and the scale of their rows
         self.lam = np.zeros(2 * len(mesh.revolutes.slot_a))
         self.joint_scale = float(np.median(mesh.C[:, 3:].max(axis=1) / mesh.length))
@@ -283,7 +285,9 @@ class System:
             norm = float(np.linalg.norm(r[free]))
             history.append(norm)
             if not np.isfinite(norm):
-                raise SolverError("the residual is not finite (NaN or Inf)", history)
+                bad = free[np.flatnonzero(~np.isfinite(r[free]))[0]]
+                raise SolverError("the residual is not finite (NaN or Inf) at "
+                                  f"{self.mesh.describe_dof(bad)}", history)
             if norm <= max(tol * history[0], ROUNDOFF_RESIDUAL * force_scale,
                            self.residual_floor):
                 return NewtonResult(it, norm, history)
@@ -296,6 +300,7 @@ class System:
             except SingularTangent:
                 raise SolverError("the tangent matrix is singular (is the structure free to "
                                   "move? a static analysis needs supports)", history) from None
+            worst = free[np.argmax(np.abs(r[free]))]
             delta = np.zeros(self.mesh.n_dofs)
             delta[free] = dx
             step = float(np.linalg.norm(dx))
@@ -305,7 +310,8 @@ class System:
                 raise SolverError(f"a rotation of {self.integrator.largest_rotation:.3g} rad in "
                                   "one step (at most π/2 can be integrated): reduce dt",
                                   history)
-        raise SolverError(f"Newton did not converge in {max_iterations} iterations", history)
+        raise SolverError(f"Newton did not converge in {max_iterations} iterations; largest "
+                          f"residual at {self.mesh.describe_dof(worst)}", history)
 
     # -- output
     def node_quaternions(self, beam):
@@ -350,20 +356,54 @@ class System:
         return out
 
 
-def solve_static(system):
-    """Load stepping: the load factor λ runs 0 → 1 in `steps` increments, Newton at each.
-    Yields (λ, NewtonResult) after each converged step, the reference state first."""
+def solve_static(system, start=None):
+    """Load stepping: the load factor λ runs 0 → 1 in `steps` increments, Newton at each, a
+    failed increment halved (at most MAX_CUTS times) and grown back after easy ones. Yields
+    (λ, NewtonResult) at every grid value, the reference state first (unless resuming from
+    grid index `start` with the state already restored)."""
     a = system.model.analysis
-    r, _, _ = system.assemble(0.0)
-    yield 0.0, NewtonResult(0, float(np.linalg.norm(r[system.assembler.free])))
-    for k in range(1, a.steps + 1):
-        lam = k / a.steps
+    grid = time_grid(a)
+    if start is None:
+        start = 0
+        r, _, _ = system.assemble(0.0)
+        yield 0.0, NewtonResult(0, float(np.linalg.norm(r[system.assembler.free])))
+
+    def advance(lam0, h):
+        return system.newton(lam0 + h, a.tolerance, a.max_iterations)
+
+    for t0, t1 in zip(grid[start:-1], grid[start + 1:]):
+        yield t1, _interval(system, t0, t1, advance)
+
+
+def _interval(system, t0, t1, advance):
+    """Advance from grid time t0 to t1 in sub-steps: halve a step whose Newton fails, grow it
+    back (×2, up to the grid step) after an easy one. Returns the interval's NewtonResult
+    (iterations summed over the sub-steps)."""
+    full = t1 - t0
+    h = min(system.step, full) if system.step else full
+    t, cuts, iterations = t0, 0, 0
+    while t < t1 - 1e-12 * full:
+        step = min(h, t1 - t)
+        state = capture(system)
         try:
-            result = system.newton(lam, a.tolerance, a.max_iterations)
+            result = advance(t, step)
         except SolverError as exc:
-            exc.time = lam
-            raise
-        yield lam, result
+            restore_state(system, state)
+            cuts += 1
+            if cuts > MAX_CUTS:
+                exc.time, exc.cuts = t + step, MAX_CUTS
+                raise
+            h = 0.5 * step
+            continue
+        t += step
+        iterations += result.iterations
+        if result.iterations <= EASY_ITERATIONS and h < full:
+            h = min(2.0 * h, full)
+        system.step = h
+    return NewtonResult(iterations, result.residual, result.history)
+
+
+EASY_ITERATIONS = 4  # a sub-step converged in this many Newton iterations lets the step grow
 
 
 def time_grid(analysis):
@@ -433,6 +473,40 @@ def set_initial_conditions(system):
 
 
 REPOSITION_TOLERANCE = 1e-3  # of the structure's size: |r| beyond this re-centres the frame
+MAX_CUTS = 8  # a step may be halved this many times (to 1/256) before the run fails
+INTEGRATOR_STATE = ("d", "v", "a", "acc", "qI", "WI", "aI", "AI", "qR", "WR", "aR", "AR")
+
+
+def capture(system):
+    """The full state: configuration, multipliers, integrator state at t_n, far field, step
+    size and predictor history — enough to continue the run exactly (cut-back, resume)."""
+    state = {f"system/{k}": v for k, v in system.snapshot().items()}
+    ig = system.integrator
+    if ig is not None:
+        state.update({f"integrator/{k}": getattr(ig, k).copy() for k in INTEGRATOR_STATE})
+        state["frame/Z"], state["frame/V"] = system.frame.Z.copy(), system.frame.V.copy()
+        history = np.zeros((2, 3))
+        for k, rotation in enumerate(system.rotation_history):
+            history[k] = rotation
+        state["predictor/rotations"] = history
+        state["predictor/count"] = len(system.rotation_history)
+    state["step"] = system.step
+    state["repositionings"] = system.repositionings
+    return state
+
+
+def restore_state(system, state):
+    system.restore({k.split("/")[1]: v for k, v in state.items() if k.startswith("system/")})
+    ig = system.integrator
+    if ig is not None:
+        for k in INTEGRATOR_STATE:
+            getattr(ig, k)[...] = state[f"integrator/{k}"]
+        system.frame.Z = np.array(state["frame/Z"], float)
+        system.frame.V = np.array(state["frame/V"], float)
+        count = int(state["predictor/count"])
+        system.rotation_history = list(np.array(state["predictor/rotations"])[:count])
+    system.step = float(state["step"])
+    system.repositionings = int(state["repositionings"])
 
 
 def centre_offset(system):
@@ -458,35 +532,39 @@ def reposition(system):
     ig.acc -= shift
 
 
-def solve_dynamic(system):
+def solve_dynamic(system, start=None):
     """Time stepping (THEORY §4.13): far field by RK4 with the rotations frozen at t_n, then
-    Newton on the Newmark-discretized near field at t_{n+1}. Yields (t, NewtonResult)."""
+    Newton on the discretized near field at t_{n+1}; a failed step is halved (at most MAX_CUTS
+    times) and grown back after easy ones, outputs stay on the grid. Yields (t, NewtonResult)
+    at every grid time, t = 0 first (unless resuming from grid index `start`, state restored)."""
     a = system.model.analysis
     ig = system.integrator
-    set_initial_conditions(system)
-    r, _, _ = system.assemble(0.0)
-    yield 0.0, NewtonResult(0, float(np.linalg.norm(r[system.assembler.free])))
-    times = time_grid(a)
+    grid = time_grid(a)
+    if start is None:
+        start = 0
+        set_initial_conditions(system)
+        r, _, _ = system.assemble(0.0)
+        yield 0.0, NewtonResult(0, float(np.linalg.norm(r[system.assembler.free])))
     orbit = system.model.orbit
     auto = orbit is not None and orbit["reposition"] == "auto" and a.frame == "floating"
     size = np.ptp(system.mesh.X, axis=0).max()
-    for t0, t1 in zip(times[:-1], times[1:]):
-        ig.h = t1 - t0
-        ig.frame_acceleration = system.frame.step(t0, ig.h, system.external_resultant)
+
+    def advance(t0, h):
+        ig.h = h
+        ig.frame_acceleration = system.frame.step(t0, h, system.external_resultant)
         q_before = system.qR.copy()
         if system.free_flying:
-            system.rigid_predictor(t1)
-        try:
-            result = system.newton(t1, a.tolerance, a.max_iterations)
-        except SolverError as exc:
-            exc.time = t1
-            raise
+            system.rigid_predictor(t0 + h)
+        result = system.newton(t0 + h, a.tolerance, a.max_iterations)
         ig.commit(system)
         system.record_rotation(q_before)
         if auto and np.linalg.norm(centre_offset(system)[0]) > REPOSITION_TOLERANCE * size:
             reposition(system)
             system.repositionings += 1
-        yield t1, result
+        return result
+
+    for t0, t1 in zip(grid[start:-1], grid[start + 1:]):
+        yield t1, _interval(system, t0, t1, advance)
 
 
 def simulate(model, output=None, progress=None):

@@ -1,0 +1,122 @@
+"""Animation of a results file (``flexsat animate RESULTS.h5 -o MOVIE.gif|.mp4``).
+
+The deformed beams at the written steps, one frame each, drawn as the ``snapshots`` plot draws a
+shape (:mod:`flexsat.post.plot`: the same planes, observers, equal scale and titles), with the
+initial shape in light grey and the time of the frame in a corner. The axes keep the limits of
+the whole motion, so the frames line up.
+
+GIF through Pillow (matplotlib's PillowWriter; Pillow comes with matplotlib), MP4 through ffmpeg
+when the suffix is ``.mp4`` (an error naming ffmpeg when it is not on PATH). Figures are made
+without pyplot, as in :mod:`flexsat.post.plot`.
+"""
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+from ..model import ModelError
+from . import plot as P
+
+FORMATS = (".gif", ".mp4")
+DEFAULT_FPS = 20
+MAX_FRAMES = 300  # by default longer runs are subsampled evenly to this many frames
+
+
+def frame_steps(n, every=None, max_frames=MAX_FRAMES):
+    """Indices of the written steps drawn: every ``every``-th (default: all, or evenly spaced
+    down to ``max_frames``); the last step is always drawn."""
+    if every is None:
+        every = max(1, int(np.ceil((n - 1) / max(1, max_frames - 1)))) if n > 1 else 1
+    steps = list(range(0, n, every))
+    if steps[-1] != n - 1:
+        steps.append(n - 1)
+    return steps
+
+
+def _check_output(path):
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise ModelError("-o", f"{path}: unknown movie format {suffix or '(no suffix)'!r}; use "
+                         f"{' or '.join(FORMATS)}")
+    if suffix == ".mp4" and shutil.which("ffmpeg") is None:
+        raise ModelError("-o", f"{path}: writing .mp4 needs ffmpeg, which is not on PATH "
+                         "(install ffmpeg, or write a .gif)")
+    return suffix
+
+
+def _writer(suffix, fps):
+    from matplotlib import animation
+
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    return animation.FFMpegWriter(fps=fps, codec="h264", extra_args=["-pix_fmt", "yuv420p"])
+
+
+def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, every=None,
+            dpi=100, max_frames=MAX_FRAMES):
+    """Write the animation of ``results`` to ``output`` (.gif or .mp4); returns the number of
+    frames. ``plane``: "12", "23", "13" or "3d"; ``observer``: "inertial" or "floating";
+    ``every``: draw every n-th written step (default: all, at most ``max_frames``)."""
+    suffix = _check_output(output)
+    if fps is None:
+        fps = DEFAULT_FPS
+    if not np.isfinite(fps) or fps <= 0:
+        P._fail(results, "--fps", f"{fps!r} is not a positive number of frames per second")
+    if every is not None and (int(every) != every or every < 1):
+        P._fail(results, "--every", f"{every!r} is not a positive whole number")
+    axes = P.parse_plane(results, plane)
+    field = P._observer(results, observer)
+    if "beams" not in results.file or not len(results.file["beams"]):
+        P._fail(results, "animate", "the file has no /beams, which the animation needs")
+    beams = [P._get(results, f"beams/{name}/{field}", "animate")
+             for name in results.file["beams"]]
+    n = P._steps(results, *beams)
+    steps = frame_steps(n, None if every is None else int(every), max_frames)
+    t = results.time[:n]
+    shapes = [P._project(b[:n], axes) for b in beams]  # (n, k, 2 or 3) each
+    lo, hi = P._bounds(np.concatenate([s.reshape(-1, s.shape[-1]) for s in shapes]))
+
+    fig, ax = P._space_axes(axes, lo, hi)
+    FigureCanvasAgg(fig)
+    # the whole motion's extent, so that every frame has the same axes
+    ax.plot(*np.array([lo, hi]).T, alpha=0.0)
+    for s in shapes:
+        ax.plot(*s[0].T, color="0.75", lw=1.2, ls=(0, (4, 2)), zorder=1)
+    lines = [ax.plot(*s[0].T, color="tab:blue", lw=2.2, solid_capstyle="round", zorder=2)[0]
+             for s in shapes]
+    what = f"{P._where_text(axes)}, {observer} observer"
+    name = P._model_name(results)
+    P._finish_space(fig, ax, axes, lo, hi, f"{name + ': ' if name else ''}deformed shape\n"
+                    f"{what}")
+    symbol = "λ" if P.is_static(results) else "t"
+    if axes is None:  # 3d: the axes' corner may lie outside the cropped figure
+        label = fig.text(0.01, 0.01, "", ha="left", va="bottom", fontsize="small",
+                         family="monospace")
+    else:
+        label = ax.text(0.02, 0.97, "", transform=ax.transAxes, ha="left", va="top",
+                        fontsize="small", family="monospace")
+    fig.canvas.draw()  # fix the layout: the frames must not move from one to the next
+    fig.set_layout_engine("none")
+    if suffix == ".mp4":  # even pixel sizes for yuv420p
+        w, h = np.ceil(fig.get_size_inches() * dpi / 2.0) * 2.0 / dpi
+        fig.set_size_inches(w, h)
+    ax.set_autoscale_on(False)
+    gaps = np.diff(t)[np.diff(t) > 0]
+    decimals = int(np.clip(np.ceil(-np.log10(gaps.min()) - 1e-6), 0, 12)) if len(gaps) else 3
+
+    writer = _writer(suffix, fps)
+    try:
+        with writer.saving(fig, str(output), dpi):
+            for k in steps:
+                for line, s in zip(lines, shapes):
+                    if axes is None:
+                        line.set_data_3d(*s[k].T)
+                    else:
+                        line.set_data(*s[k].T)
+                label.set_text(f"{symbol} = {t[k]:.{decimals}f}   step {k}/{n - 1}")
+                writer.grab_frame()
+    except OSError as exc:
+        raise ModelError("-o", f"cannot write the movie {output}: {exc}") from None
+    return len(steps)

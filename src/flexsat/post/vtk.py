@@ -1,0 +1,218 @@
+"""VTK export of a results file (``flexsat export RESULTS.h5 --vtk DIR``), for ParaView.
+
+One VTK XML UnstructuredGrid file (``.vtu``) per written step and a ``.pvd`` collection that
+lists them with their times (load factors in a static analysis). The files are written by hand:
+no VTK library is needed. Data arrays are inline, base64-encoded little-endian binary (the
+default) or ASCII.
+
+Each ``.vtu`` holds
+
+- points: the nodes of every beam, beam after beam, each from its ``from`` to its ``to`` end
+  (a node that beams share, at a joint or a hinge, appears once in each of them);
+- cells: one line (VTK_LINE = 3) per 2-node element;
+- point data: ``displacement`` (position − reference), ``velocity``, ``angular_velocity``
+  (spatial) and the section triad ``t1``, ``t2``, ``t3`` (the columns of Λ);
+- cell data: ``strain`` Γ − Γ0 and ``curvature`` K − K0 (material), the spatial stress
+  resultants ``n`` = Λ_mid N and ``m`` = Λ_mid M, the material ones ``N`` and ``M``, and
+  ``beam`` (the index of the element's beam, in the file's order).
+
+A dataset the file lacks (an older file without strains) is left out of the export; positions and
+rotations are required.
+"""
+
+import base64
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..model import ModelError
+
+VTK_LINE = 3
+
+_TYPES = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64", np.dtype("u1"): "UInt8"}
+
+
+def _fail(results, key, message):
+    raise ModelError(key, message, file=str(results.file.filename))
+
+
+def _data_array(name, values, binary, indent="        ", tuples=False):
+    """One <DataArray> element: ``values`` (n,) or (n, components)."""
+    values = np.asarray(values)
+    if values.dtype.kind == "f":
+        values = values.astype("<f8")
+    elif values.dtype == np.uint8:
+        pass
+    else:
+        values = values.astype("<i8")
+    components = 1 if values.ndim == 1 else values.shape[1]
+    head = (f'{indent}<DataArray type="{_TYPES[values.dtype]}"'
+            + (f" Name={quoteattr(name)}" if name else "")
+            + (f' NumberOfComponents="{components}"' if components > 1 else "")
+            + (f' NumberOfTuples="{len(values)}"' if tuples else ""))
+    flat = np.ascontiguousarray(values).ravel()
+    if binary:  # inline binary: base64 of (UInt64 byte count, raw bytes)
+        raw = flat.tobytes()
+        text = base64.b64encode(np.uint64(len(raw)).astype("<u8").tobytes() + raw).decode()
+        return f'{head} format="binary">{text}</DataArray>'
+    if values.dtype.kind == "f":
+        text = " ".join(repr(float(v)) for v in flat)  # repr: the shortest exact decimal
+    else:
+        text = " ".join(str(int(v)) for v in flat)
+    return f'{head} format="ascii">{text}</DataArray>'
+
+
+def _triads(quaternions):
+    """(..., 4) quaternions x, y, z, w -> (..., 3, 3) rotation matrices Λ."""
+    shape = quaternions.shape[:-1]
+    return Rotation.from_quat(quaternions.reshape(-1, 4)).as_matrix().reshape(shape + (3, 3))
+
+
+def _midpoint_rotations(quaternions):
+    """Λ_mid of every element: the geodesic midpoint of its two nodal rotations,
+    Λ_a exp(½ log(Λ_a^T Λ_b)), i.e. scipy's Slerp at ½ (the interpolation by which the mesh
+    builds its reference triads at the stiffness point). ``quaternions``: (k, 4) -> (k-1, 3, 3)."""
+    a = Rotation.from_quat(quaternions[:-1])
+    b = Rotation.from_quat(quaternions[1:])
+    half = Rotation.from_rotvec(0.5 * (a.inv() * b).as_rotvec())
+    return (a * half).as_matrix()
+
+
+class _Beams:
+    """The datasets of the file's beams, each cut to the steps that every one of them holds."""
+
+    REQUIRED = ("reference", "position", "rotation")
+    OPTIONAL = ("velocity", "angular_velocity", "strain", "stress")
+
+    def __init__(self, results):
+        file = results.file
+        if "beams" not in file or not len(file["beams"]):
+            _fail(results, "--vtk", "the file has no /beams, which the VTK export needs")
+        self.names = list(file["beams"])
+        self.data = {}
+        present = {key: True for key in self.OPTIONAL}
+        for name in self.names:
+            group = file["beams"][name]
+            for key in self.REQUIRED:
+                if key not in group:
+                    _fail(results, "--vtk", f"the file has no /beams/{name}/{key}, which the "
+                          "VTK export needs")
+            for key in self.OPTIONAL:
+                present[key] &= key in group
+        self.optional = [key for key in self.OPTIONAL if present[key]]
+        arrays = {name: {key: file["beams"][name][key][()]
+                         for key in self.REQUIRED + tuple(self.optional)}
+                  for name in self.names}
+        # a running file may be mid-step: take the steps that every dataset holds
+        self.steps = min([len(results.time)] + [len(v) for a in arrays.values()
+                                                for key, v in a.items() if key != "reference"])
+        if self.steps == 0:
+            _fail(results, "/time", "the file holds no written step")
+        self.arrays = arrays
+        self.nodes = [len(arrays[name]["reference"]) for name in self.names]
+
+    def cells(self):
+        """Connectivity (ne, 2) over all beams, and the beam index of each element."""
+        conn, owner, first = [], [], 0
+        for i, k in enumerate(self.nodes):
+            j = np.arange(first, first + k - 1)
+            conn.append(np.column_stack([j, j + 1]))
+            owner.append(np.full(k - 1, i))
+            first += k
+        return np.concatenate(conn), np.concatenate(owner)
+
+    def step(self, k):
+        """Point and cell arrays of written step ``k``."""
+        points, point_data, cell_data = [], {}, {}
+
+        def add(table, key, value):
+            table.setdefault(key, []).append(value)
+
+        for name in self.names:
+            a = self.arrays[name]
+            x, ref = a["position"][k], a["reference"]
+            points.append(x)
+            add(point_data, "displacement", x - ref)
+            for key in ("velocity", "angular_velocity"):
+                if key in self.optional:
+                    add(point_data, key, a[key][k])
+            triad = _triads(a["rotation"][k])  # tI = Λ EI: the columns of Λ
+            for i in range(3):
+                add(point_data, f"t{i + 1}", triad[:, :, i])
+            if "strain" in self.optional:
+                add(cell_data, "strain", a["strain"][k][:, :3])
+                add(cell_data, "curvature", a["strain"][k][:, 3:])
+            if "stress" in self.optional:
+                material = a["stress"][k]
+                mid = _midpoint_rotations(a["rotation"][k])
+                add(cell_data, "n", np.einsum("eij,ej->ei", mid, material[:, :3]))
+                add(cell_data, "m", np.einsum("eij,ej->ei", mid, material[:, 3:]))
+                add(cell_data, "N", material[:, :3])
+                add(cell_data, "M", material[:, 3:])
+        join = {key: np.concatenate(v) for key, v in point_data.items()}
+        return np.concatenate(points), join, {k_: np.concatenate(v)
+                                              for k_, v in cell_data.items()}
+
+
+def _vtu(points, conn, owner, point_data, cell_data, time, binary):
+    lines = ['<?xml version="1.0"?>',
+             ('<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
+              'header_type="UInt64">'),
+             "  <UnstructuredGrid>",
+             "    <FieldData>",
+             _data_array("TimeValue", np.array([time]), False, "      ", tuples=True),
+             "    </FieldData>",
+             f'    <Piece NumberOfPoints="{len(points)}" NumberOfCells="{len(conn)}">',
+             '      <PointData Vectors="displacement">']
+    lines += [_data_array(name, v, binary) for name, v in point_data.items()]
+    lines += ["      </PointData>",
+              "      <CellData" + (' Vectors="n"' if "n" in cell_data else "") + ">"]
+    lines += [_data_array(name, v, binary) for name, v in cell_data.items()]
+    lines += [_data_array("beam", owner, binary)]
+    lines += ["      </CellData>", "      <Points>", _data_array("", points, binary),
+              "      </Points>", "      <Cells>",
+              _data_array("connectivity", conn.ravel(), binary),
+              _data_array("offsets", 2 * np.arange(1, len(conn) + 1), binary),
+              _data_array("types", np.full(len(conn), VTK_LINE, dtype=np.uint8), binary),
+              "      </Cells>", "    </Piece>", "  </UnstructuredGrid>", "</VTKFile>", ""]
+    return "\n".join(lines)
+
+
+def export_vtk(results, directory, ascii=False, stem=None):
+    """Write one ``.vtu`` per written step of ``results`` and a ``.pvd`` series into
+    ``directory`` (created if missing); returns (path of the .pvd, number of steps).
+
+    Files are named ``STEM_NNNN.vtu`` and ``STEM.pvd``, STEM the results file's stem unless
+    given. ``ascii``: ASCII data arrays instead of inline base64 binary."""
+    beams = _Beams(results)
+    directory = Path(directory)
+    stem = stem or Path(str(results.file.filename)).stem
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ModelError("--vtk", f"cannot create the directory {directory}: {exc}") from None
+    if not directory.is_dir():
+        raise ModelError("--vtk", f"{directory} is not a directory")
+    conn, owner = beams.cells()
+    width = max(4, len(str(beams.steps - 1)))
+    entries = []
+    try:
+        for k in range(beams.steps):
+            points, point_data, cell_data = beams.step(k)
+            name = f"{stem}_{k:0{width}d}.vtu"
+            t = float(results.time[k])
+            (directory / name).write_text(_vtu(points, conn, owner, point_data, cell_data, t,
+                                               not ascii), encoding="utf-8")
+            entries.append(f"    <DataSet timestep={quoteattr(repr(t))} group=\"\" part=\"0\" "
+                           f"file={quoteattr(name)}/>")
+        pvd = directory / f"{stem}.pvd"
+        pvd.write_text("\n".join(
+            ['<?xml version="1.0"?>',
+             '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+             "  <Collection>"] + entries + ["  </Collection>", "</VTKFile>", ""]),
+            encoding="utf-8")
+    except OSError as exc:
+        raise ModelError("--vtk", f"cannot write into {directory}: {exc}") from None
+    return pvd, beams.steps
