@@ -85,14 +85,30 @@ def cmd_check(args):
 
 
 def cmd_run(args):
+    from .results import ResumeError
     from .simulate import SolverError, simulate
 
     model = load_model(args.model)
     build_mesh(model)  # geometry errors are input errors: report them before any output
     out = Path(args.output) if args.output else Path(args.model).with_suffix(".h5")
+    if args.resume and not out.exists():
+        raise ModelError("--resume", f"no results file {out} to resume")
+    if out.exists() and not (args.resume or args.force):
+        raise ModelError("-o", f"the results file {out} exists: --force overwrites it, "
+                               "--resume continues it")
+    if args.resume:
+        from .results import Results
+
+        with Results(out) as r:
+            if r.attrs.get("status") == "complete" and r.attrs.get("model") == model.source:
+                print(f"results: {out} is complete")
+                return 0
     progress = _Progress(args.quiet, args.verbose)
     try:
-        simulate(model, output=out, progress=progress)
+        simulate(model, output=out, progress=progress, resume=args.resume)
+    except ResumeError as exc:
+        progress.close()
+        raise ModelError("--resume", f"{out}: {exc}") from None
     except SolverError as exc:
         progress.close()
         print(f"error: {args.model}: {exc.describe()}\n(results up to the last converged step "
@@ -315,6 +331,9 @@ def main(argv=None):
     p.add_argument("model", help="model file (TOML)")
     p.add_argument("-o", "--output", help="results file (default: MODEL.h5 beside the model)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted or failed run from its last complete step")
+    p.add_argument("--force", action="store_true", help="overwrite an existing results file")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="print the Newton residual history of every step")
     p.set_defaults(func=cmd_run)

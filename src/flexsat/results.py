@@ -8,7 +8,9 @@ material strains (Γ − Γ0, K − K0) and ``/beams/NAME/stress`` (ne, 6) the m
 ``/repositionings``, the number of re-centrings of the floating frame.
 """
 
+import os
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -25,10 +27,27 @@ def software_version():
 
 
 class ResultsWriter:
-    """Append-only writer; one :meth:`append` per output step."""
+    """Append-only, crash-consistent writer; one :meth:`append` per output step.
 
-    def __init__(self, path, model, mesh):
-        self.file = h5py.File(path, "w")
+    The file is written in HDF5's single-writer/multiple-reader (SWMR) mode once the first step
+    has created every dataset: each step is appended to every dataset, `/time` last, and flushed,
+    so a reader (or a file left by a killed run) sees every step that `/time` claims. Each step
+    also appends the full solver state under `/checkpoint`, from which `--resume` continues.
+    Root attributes (status, message) are written when the file is not in SWMR mode: at the
+    start and after the run, so a killed run leaves status "running"."""
+
+    def __init__(self, path, model, mesh, resume=False):
+        self.path = path
+        self.datasets = {}  # open handles of the time series, by path
+        if resume:
+            self.file = _reopen(path, model)
+            self.count = len(self.file["time"])
+            self.file.attrs["status"] = "running"
+            self.file.attrs["message"] = ""
+            self.file.flush()
+            self.file.swmr_mode = True
+            return
+        self.file = h5py.File(path, "w", libver="latest")
         attrs = self.file.attrs
         attrs["format"] = FORMAT
         attrs["format_version"] = FORMAT_VERSION
@@ -43,27 +62,94 @@ class ResultsWriter:
         self.count = 0
         self.file.flush()
 
-    def append(self, record):
-        """Add one step: {dataset path: value of that step}."""
-        for key, value in record.items():
+    def checkpoint(self):
+        """The solver state saved with the last complete step."""
+        group = self.file["checkpoint"]
+        state = {}
+        group.visititems(lambda name, obj: state.__setitem__(name, obj[self.count - 1])
+                         if isinstance(obj, h5py.Dataset) else None)
+        return state, float(self.file["time"][self.count - 1])
+
+    def append(self, record, state=None):
+        """Add one step: {dataset path: value of that step}, and the solver state."""
+        items = dict(record)
+        items.update({f"checkpoint/{k}": v for k, v in (state or {}).items()})
+        time = items.pop("time")
+        for key, value in list(items.items()) + [("time", time)]:
             value = np.asarray(value)
-            if key not in self.file:
-                chunk = (max(1, min(64, 2**16 // max(1, value.size))),) + value.shape
-                self.file.create_dataset(key, shape=(0,) + value.shape, dtype=value.dtype,
-                                         maxshape=(None,) + value.shape, chunks=chunk)
-            ds = self.file[key]
+            ds = self.datasets.get(key)
+            if ds is None:
+                if key in self.file:
+                    ds = self.file[key]
+                else:
+                    chunk = (max(1, min(64, 2**16 // max(1, value.size))),) + value.shape
+                    ds = self.file.create_dataset(key, shape=(0,) + value.shape,
+                                                  dtype=value.dtype, chunks=chunk,
+                                                  maxshape=(None,) + value.shape)
+                self.datasets[key] = ds
             ds.resize(self.count + 1, axis=0)
             ds[self.count] = value
         self.count += 1
         self.file.flush()
+        if not self.file.swmr_mode:
+            self.file.swmr_mode = True
 
     def close(self, status, message, **attrs):
         """Final status and message, and any run statistics as further root attributes."""
-        self.file.attrs["status"] = status
-        self.file.attrs["message"] = message
-        for key, value in attrs.items():
-            self.file.attrs[key] = value
         self.file.close()
+        with h5py.File(self.path, "r+") as f:
+            f.attrs["status"] = status
+            f.attrs["message"] = message
+            for key, value in attrs.items():
+                f.attrs[key] = value
+
+
+class ResumeError(ValueError):
+    """The results file cannot be continued with this model."""
+
+
+def open_results(path):
+    """Open a results file for reading, also one left by a killed run (still flagged as open
+    for SWMR writing, which only a SWMR reader accepts)."""
+    try:
+        return h5py.File(path, "r")
+    except OSError:
+        return h5py.File(path, "r", swmr=True)
+
+
+def _reopen(path, model):
+    """Rewrite the results file with its complete steps only (a killed run's file stays
+    flagged as open for writing; its readable part is copied), and open it for appending."""
+    path = Path(path)
+    try:
+        src = open_results(path)
+    except OSError as exc:
+        raise ResumeError(f"cannot open the results file to resume ({exc})") from None
+    with src:
+        if src.attrs.get("format") != FORMAT:
+            raise ResumeError("not a flexsat results file")
+        if src.attrs.get("model") != (model.source or ""):
+            raise ResumeError("the results file was made by a different model text")
+        if "checkpoint" not in src or "time" not in src or len(src["time"]) == 0:
+            raise ResumeError("the results file holds no complete step to resume from")
+        n = len(src["time"])
+        tmp = path.with_name(path.name + ".resume")
+        with h5py.File(tmp, "w", libver="latest") as dst:
+            dst.attrs.update(dict(src.attrs))
+
+            def copy(name, obj):
+                if not isinstance(obj, h5py.Dataset):
+                    return
+                if obj.maxshape[0] is None:  # a time series: its complete steps
+                    data = obj[:n]
+                    dst.create_dataset(name, data=data, maxshape=(None,) + data.shape[1:],
+                                       chunks=obj.chunks)
+                else:
+                    dst.create_dataset(name, data=obj[()])
+
+            src.visititems(copy)
+    os.replace(tmp, path)
+    return h5py.File(path, "r+", libver="latest")
 
 
 class _Group:
@@ -81,7 +167,7 @@ class Results:
     """Read a results file: ``Results(path).beam("AB").position`` etc. (NumPy arrays)."""
 
     def __init__(self, path):
-        self.file = h5py.File(path, "r")
+        self.file = open_results(path)
         if self.file.attrs.get("format") != FORMAT:
             raise ValueError(f"{path}: not a flexsat results file")
         self.attrs = dict(self.file.attrs)

@@ -88,7 +88,7 @@ class System:
         self.energy = self.potential = 0.0
         self.repositionings = 0
         self.free_flying = a.type == "dynamic" and not mesh.fixed.any()
-        self.step = None  # the current (sub-)step size: grid step, or less after a cut-back
+        self.step = 0.0  # the current (sub-)step size after a cut-back; 0: the grid step
         # Lagrange multipliers of the revolute joints, and the scale of their rows
         self.lam = np.zeros(2 * len(mesh.revolutes.slot_a))
         self.joint_scale = float(np.median(mesh.C[:, 3:].max(axis=1) / mesh.length))
@@ -208,8 +208,8 @@ class System:
         return {k: getattr(self, k).copy() for k in self.STATE}
 
     def restore(self, snap):
-        for k in self.STATE:
-            getattr(self, k)[...] = snap[k]
+        for k, value in snap.items():
+            getattr(self, k)[...] = value
 
     def rigid_predictor(self, t, iterations=3):
         """Start the step of a free-flying structure from the state at t_n moved rigidly, then
@@ -414,6 +414,18 @@ def time_grid(analysis):
     return np.append(np.arange(n) * analysis.dt, analysis.t_end)
 
 
+def make_frame(system, Z, V):
+    """The far field of the analysis: a floating frame at Z, Ż = V (about the central body of
+    [orbit], if any), or the inertial frame."""
+    model, ip = system.model, system.mesh.inertia
+    orbit = model.orbit
+    mu = orbit["mu"] if orbit else 0.0
+    if model.analysis.frame == "floating":
+        return FloatingFrame(Z, V, float(ip.weight @ ip.rhoA), mu,
+                             orbit["far_field"] if orbit else "rk4")
+    return InertialFrame(mu)
+
+
 def set_initial_conditions(system):
     """Initial velocities (rigid motion about the centre of mass), the floating frame, and the
     initial accelerations: consistent, M⁰ [a; α] = −P(a = 0, A = 0) (THEORY §4.14), or zero.
@@ -430,13 +442,10 @@ def set_initial_conditions(system):
     centre = mass @ x_ip / mass.sum()
     Z0 = np.asarray(orbit["position"], float) if orbit else centre
     ig.v[...] = np.cross(w0, system.d - centre)
-    mu = orbit["mu"] if orbit else 0.0
+    system.frame = make_frame(system, Z0, v0)
     if model.analysis.frame == "floating":
-        system.frame = FloatingFrame(Z0, v0, mass.sum(), mu,
-                                     orbit["far_field"] if orbit else "rk4")
         system.d -= centre
     else:  # the whole motion in the near field (with an orbit: absolute positions ~ |Z|)
-        system.frame = InertialFrame(mu)
         system.d += Z0 - centre
         ig.v += v0
     ig.d[...] = system.d
@@ -480,17 +489,18 @@ INTEGRATOR_STATE = ("d", "v", "a", "acc", "qI", "WI", "aI", "AI", "qR", "WR", "a
 def capture(system):
     """The full state: configuration, multipliers, integrator state at t_n, far field, step
     size and predictor history — enough to continue the run exactly (cut-back, resume)."""
-    state = {f"system/{k}": v for k, v in system.snapshot().items()}
+    state = {f"system/{k}": v for k, v in system.snapshot().items() if v.size}
     ig = system.integrator
     if ig is not None:
-        state.update({f"integrator/{k}": getattr(ig, k).copy() for k in INTEGRATOR_STATE})
+        state.update({f"integrator/{k}": getattr(ig, k).copy() for k in INTEGRATOR_STATE
+                      if getattr(ig, k).size})
         state["frame/Z"], state["frame/V"] = system.frame.Z.copy(), system.frame.V.copy()
         history = np.zeros((2, 3))
         for k, rotation in enumerate(system.rotation_history):
             history[k] = rotation
         state["predictor/rotations"] = history
         state["predictor/count"] = len(system.rotation_history)
-    state["step"] = system.step
+    state["step"] = system.step or 0.0  # 0: the grid step
     state["repositionings"] = system.repositionings
     return state
 
@@ -500,7 +510,8 @@ def restore_state(system, state):
     ig = system.integrator
     if ig is not None:
         for k in INTEGRATOR_STATE:
-            getattr(ig, k)[...] = state[f"integrator/{k}"]
+            if f"integrator/{k}" in state:
+                getattr(ig, k)[...] = state[f"integrator/{k}"]
         system.frame.Z = np.array(state["frame/Z"], float)
         system.frame.V = np.array(state["frame/V"], float)
         count = int(state["predictor/count"])
@@ -567,20 +578,32 @@ def solve_dynamic(system, start=None):
         yield t1, _interval(system, t0, t1, advance)
 
 
-def simulate(model, output=None, progress=None):
-    """Run the model's analysis; write results to `output` (HDF5) if given.
+def simulate(model, output=None, progress=None, resume=False):
+    """Run the model's analysis; write results to `output` (HDF5) if given. With `resume`,
+    continue the run in `output` from its last complete step (same model text required).
 
     Returns the :class:`System` in its final state. Raises SolverError when a step fails
     (the results file then holds every earlier step, status "failed")."""
     system = System(model)
     a = model.analysis
-    n = len(time_grid(a)) - 1
+    grid = time_grid(a)
+    n = len(grid) - 1
     solve = solve_static if a.type == "static" else solve_dynamic
-    writer = ResultsWriter(output, model, system.mesh) if output is not None else None
+    if resume:
+        writer = ResultsWriter(output, model, system.mesh, resume=True)
+        state, t_last = writer.checkpoint()
+        if system.integrator is not None:
+            system.frame = make_frame(system, state["frame/Z"], state["frame/V"])
+        restore_state(system, state)
+        first = int(np.argmin(np.abs(grid - t_last)))
+        steps = enumerate(solve(system, start=first), first + 1)
+    else:
+        writer = ResultsWriter(output, model, system.mesh) if output is not None else None
+        steps = enumerate(solve(system))
     try:
-        for k, (t, res) in enumerate(solve(system)):
+        for k, (t, res) in steps:
             if writer and (k % a.output_every == 0 or k == n):
-                writer.append(system.record(t, res))
+                writer.append(system.record(t, res), capture(system))
             if progress:
                 progress(k, n, t, res)
     except SolverError as exc:

@@ -1,0 +1,114 @@
+"""Crash-safe results and --resume (MODEL_FORMAT §3: readable at any moment, also after the
+process is killed)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from flexsat import load_model, simulate
+from flexsat.cli import main
+from flexsat.results import open_results
+
+from helpers import EXAMPLES
+
+
+class Crash(Exception):
+    pass
+
+
+def crash_at(step):
+    def progress(k, n, t, res):
+        if k == step:
+            raise Crash()
+    return progress
+
+
+def datasets(path):
+    out = {}
+    with open_results(path) as f:
+        f.visititems(lambda name, obj: out.__setitem__(name, obj[()])
+                     if isinstance(obj, h5py.Dataset) and not name.startswith("checkpoint")
+                     else None)
+        status = f.attrs["status"]
+    return out, status
+
+
+@pytest.mark.parametrize("name, crash", [("bend45", 7), ("flying-beam-3d", 57),
+                                         ("satellite-libration-dt100", 40),
+                                         ("closed-loop-chain", 33)])
+def test_resume_reproduces_the_uninterrupted_run(tmp_path, name, crash):
+    model = load_model(EXAMPLES / f"{name}.toml")
+    simulate(model, output=tmp_path / "ref.h5")
+    with pytest.raises(Crash):
+        simulate(model, output=tmp_path / "run.h5", progress=crash_at(crash))
+    simulate(model, output=tmp_path / "run.h5", resume=True)
+    ref, _ = datasets(tmp_path / "ref.h5")
+    run, status = datasets(tmp_path / "run.h5")
+    assert status == "complete"
+    assert ref.keys() == run.keys()
+    for key in ref:
+        assert ref[key].shape == run[key].shape, key
+        scale = max(1.0, float(np.abs(ref[key]).max())) if ref[key].size else 1.0
+        assert np.abs(ref[key] - run[key]).max(initial=0.0) <= 1e-12 * scale, key
+
+
+MODEL = (EXAMPLES / "flying-beam-3d.toml").read_text().replace("dt = 0.1", "dt = 0.05")
+
+
+def test_sigkill_at_random_moments_then_resume(tmp_path):
+    """Kill `flexsat run` with SIGKILL at 20 random moments: the file opens, every step it
+    claims is there, and --resume finishes with the results of an uninterrupted run."""
+    model = tmp_path / "m.toml"
+    model.write_text(MODEL)
+    reference = tmp_path / "ref.h5"
+    assert main(["run", str(model), "-o", str(reference), "--quiet"]) == 0
+    ref, _ = datasets(reference)
+    rng = np.random.default_rng(2026)
+    out = tmp_path / "m.h5"
+    cmd = [sys.executable, "-m", "flexsat", "run", str(model), "-o", str(out), "--quiet"]
+    claimed = []
+    for _ in range(20):
+        proc = subprocess.Popen(cmd + ["--force"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.7, 1.9))
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        if not out.exists():
+            continue
+        with open_results(out) as f:
+            n = len(f["time"]) if "time" in f else 0
+            for name in ("beams/beam/position", "energy/kinetic", "checkpoint/system/d"):
+                if n:
+                    assert len(f[name]) >= n and np.all(np.isfinite(f[name][:n]))
+        claimed.append(n)
+        if n == 0:
+            continue
+        assert subprocess.run(cmd + ["--resume"], capture_output=True).returncode == 0
+        run, status = datasets(out)
+        assert status == "complete"
+        for key in ("time", "beams/beam/position", "beams/beam/rotation", "momentum/angular",
+                    "energy/strain"):
+            scale = max(1.0, float(np.abs(ref[key]).max()))
+            assert np.abs(ref[key] - run[key]).max() <= 1e-12 * scale, key
+    assert sum(1 for n in claimed if n) >= 10  # most kills hit the run, not its start-up
+    assert len(set(claimed)) > 5  # at different moments
+
+
+def test_refuses_to_overwrite_or_resume_another_model(tmp_path, capsys):
+    model = tmp_path / "m.toml"
+    model.write_text((EXAMPLES / "bend45.toml").read_text())
+    out = tmp_path / "m.h5"
+    assert main(["run", str(model), "--quiet"]) == 0
+    assert main(["run", str(model), "--quiet"]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert main(["run", str(model), "--quiet", "--force"]) == 0
+    model.write_text(model.read_text().replace("steps = 12", "steps = 6"))
+    assert main(["run", str(model), "--quiet", "--resume"]) == 2
+    assert "different model" in capsys.readouterr().err
+    assert out.exists()
