@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .section import Section
+from .section import SHAPES, Geometry, Section, poisson
 
 MAX_ELEMENTS = 1_000_000  # a hostile file must not exhaust memory
 MAX_LIST = 100_000
@@ -41,36 +41,80 @@ class ModelError(Exception):
 class Key:
     """One accepted key: its type, whether it is required, its default and what it means."""
 
-    type: str  # str, float, int, vec3, mat3, floats, or choice
+    type: str  # str, float, int, vec3, mat3, floats, choice, factor (a number or 2), table
     doc: str
-    required: bool = False
+    required: bool = False  # within its form, if it has one
     default: object = None
     choices: tuple = ()
     positive: bool = False  # > 0
     nonnegative: bool = False  # >= 0
+    form: str = ""  # the alternative the key belongs to: a section's "stiffness" or "material"
+    # form, a shape's type; keys of two forms do not mix. "": a key of every form
 
 
 _STIFF = "must be positive"
+_S, _M = "stiffness", "material"  # the two forms of a section
 SCHEMA = {
     "model": {
         "name": Key("str", "Name of the model (free text).", required=True),
         "description": Key("str", "One-line description.", default=""),
     },
+    # a section by its stiffnesses (form "stiffness") or by material and shape ("material")
     "sections.*": {
-        "EA": Key("float", "Axial stiffness.", required=True, positive=True),
+        "EA": Key("float", "Axial stiffness.", required=True, positive=True, form=_S),
         "GA1": Key("float", "Shear stiffness along t1 (shear correction included).",
-                   required=True, positive=True),
-        "GA2": Key("float", "Shear stiffness along t2.", required=True, positive=True),
-        "EI1": Key("float", "Bending stiffness about t1.", required=True, positive=True),
-        "EI2": Key("float", "Bending stiffness about t2.", required=True, positive=True),
-        "GJ": Key("float", "Torsional stiffness.", required=True, positive=True),
-        "rhoA": Key("float", "Mass per unit length.", required=True, positive=True),
+                   required=True, positive=True, form=_S),
+        "GA2": Key("float", "Shear stiffness along t2.", required=True, positive=True, form=_S),
+        "EI1": Key("float", "Bending stiffness about t1.", required=True, positive=True,
+                   form=_S),
+        "EI2": Key("float", "Bending stiffness about t2.", required=True, positive=True,
+                   form=_S),
+        "GJ": Key("float", "Torsional stiffness.", required=True, positive=True, form=_S),
+        "rhoA": Key("float", "Mass per unit length.", required=True, positive=True, form=_S),
         "rhoJ1": Key("float", "Mass moment of inertia per unit length about t1.",
-                     default=0.0, nonnegative=True),
+                     default=0.0, nonnegative=True, form=_S),
         "rhoJ2": Key("float", "Mass moment of inertia per unit length about t2.",
-                     default=0.0, nonnegative=True),
+                     default=0.0, nonnegative=True, form=_S),
         "rhoJ3": Key("float", "Mass moment of inertia per unit length about t3 "
-                     "(default rhoJ1 + rhoJ2).", nonnegative=True),
+                     "(default rhoJ1 + rhoJ2).", nonnegative=True, form=_S),
+        "E": Key("float", "Young's modulus: EA = E A, EI1 = E I1, EI2 = E I2.", required=True,
+                 positive=True, form=_M),
+        "G": Key("float", "Shear modulus: GA_i = k_i G A, GJ = G J (give G or nu).",
+                 positive=True, form=_M),
+        "nu": Key("float", "Poisson's ratio, -1 < nu <= 0.5: G = E/(2(1 + nu)) (give G or nu).",
+                  form=_M),
+        "rho": Key("float", "Density: rhoA = rho A, rhoJ1 = rho I1, rhoJ2 = rho I2, rhoJ3 = "
+                   "rho (I1 + I2).", required=True, positive=True, form=_M),
+        "shape": Key("table", "The shape, an inline table: {type = \"rectangle\", width = b, "
+                     "height = h}, {type = \"circle\", diameter = d} or {type = \"tube\", "
+                     "outer_diameter = D, inner_diameter = d} (give shape, or A, I1, I2 and J).",
+                     form=_M),
+        "A": Key("float", "Area (a section without a shape).", positive=True, form=_M),
+        "I1": Key("float", "Second moment of area about t1 (a section without a shape).",
+                  positive=True, form=_M),
+        "I2": Key("float", "Second moment of area about t2 (a section without a shape).",
+                  positive=True, form=_M),
+        "J": Key("float", "Torsion constant, GJ = G J (a section without a shape; with a shape "
+                 "it replaces the shape's value).", positive=True, form=_M),
+        "shear_factor": Key("factor", "Shear factor k, GA_i = k_i G A: one number for both "
+                            "directions or [k1, k2], each in (0, 1] (default with a shape: "
+                            "Cowper's (1966) factor at the material's Poisson's ratio).",
+                            form=_M),
+    },
+    "sections.*.shape": {
+        "type": Key("choice", "Shape type.", required=True,
+                    choices=("rectangle", "circle", "tube")),
+        "width": Key("float", "Rectangle: side along t1 (I2 = height width^3/12).",
+                     required=True, positive=True, form="rectangle"),
+        "height": Key("float", "Rectangle: side along t2 (I1 = width height^3/12).",
+                      required=True, positive=True, form="rectangle"),
+        "diameter": Key("float", "Circle: diameter.", required=True, positive=True,
+                        form="circle"),
+        "outer_diameter": Key("float", "Tube: outer diameter.", required=True, positive=True,
+                              form="tube"),
+        "inner_diameter": Key("float", "Tube: inner diameter, smaller than the outer one "
+                              "(0: a solid circle).", required=True, nonnegative=True,
+                              form="tube"),
     },
     "points": {"*": Key("vec3", "Named point of the reference configuration.")},
     "beams[]": {
@@ -304,7 +348,7 @@ def _build(data):
     meta = _table(data, "model", "model")
     sections = {}
     for name, raw in _named_tables(data, "sections").items():
-        sections[name] = Section(**_table_value(raw, "sections.*", f"sections.{name}"))
+        sections[name] = _section(raw, f"sections.{name}")
     points = {}
     raw_points = data.get("points", {})
     if not isinstance(raw_points, dict):
@@ -363,15 +407,27 @@ def _as(cls, raw, schema, where, rename=None):
     return cls(**{rename.get(k, k): v for k, v in values.items()})
 
 
-def _table_value(raw, schema, where):
-    """Type-check one table against SCHEMA[schema]; return {key: converted value}."""
-    spec = SCHEMA[schema]
+def _unknown_keys(raw, spec, where):
     for key in raw:
         if key not in spec:
             raise ModelError(f"{where}.{key}",
                              f"unknown key (accepted here: {_names(spec)})")
+
+
+def _table_value(raw, schema, where, form=None):
+    """Type-check one table against SCHEMA[schema]; return {key: converted value}. With
+    ``form``, the keys of the other forms are refused (and left out)."""
+    spec = SCHEMA[schema]
+    _unknown_keys(raw, spec, where)
+    for key in raw:
+        if spec[key].form not in ("", form):
+            mine = [k for k, v in spec.items() if v.form in ("", form)]
+            raise ModelError(f"{where}.{key}", f"is not a key of a {form} (accepted here: "
+                                               f"{_names(mine)})")
     out = {}
     for key, k in spec.items():
+        if k.form not in ("", form):
+            continue
         if key in raw:
             out[key] = _convert(raw[key], k, f"{where}.{key}")
         elif k.required:
@@ -380,6 +436,82 @@ def _table_value(raw, schema, where):
             out[key] = np.array(k.default, dtype=float) if k.type == "vec3" and k.default \
                 is not None else k.default
     return out
+
+
+def _section(raw, where):
+    """A section by its stiffnesses, or by material and shape (section.py); the two forms do
+    not mix."""
+    spec = SCHEMA["sections.*"]
+    _unknown_keys(raw, spec, where)
+    first = {}  # form -> its first key in the file
+    for key in raw:
+        first.setdefault(spec[key].form, key)
+    if len(first) > 1:
+        later, earlier = sorted(first.values(), key=list(raw).index)[::-1]
+        raise ModelError(f"{where}.{later}", f"cannot be given with {earlier}: a section is "
+                         "given either by its stiffnesses (EA, GA1, GA2, EI1, EI2, GJ, rhoA, "
+                         "rhoJ1..3) or by material and shape (E, G or nu, rho, shape or A, I1, "
+                         "I2, J, shear_factor)")
+    if _M not in first:  # also an empty table: its stiffnesses are missing
+        return Section(**_table_value(raw, "sections.*", where, form=_S))
+    v = _table_value(raw, "sections.*", where, form=_M)
+    E, G, nu = v["E"], v["G"], v["nu"]
+    if G is None and nu is None:
+        raise ModelError(f"{where}.G", "missing: give the shear modulus G or Poisson's ratio nu")
+    if G is not None and nu is not None:
+        raise ModelError(f"{where}.nu", "cannot be given with G: give G or nu, not both "
+                                        "(G = E/(2(1 + nu)))")
+    if nu is not None and not -1.0 < nu <= 0.5:
+        raise ModelError(f"{where}.nu", f"must be a Poisson's ratio, -1 < nu <= 0.5, got {nu}")
+    if v["shape"] is not None:
+        for key in ("A", "I1", "I2"):
+            if v[key] is not None:
+                raise ModelError(f"{where}.{key}", "cannot be given with shape: the shape "
+                                 "gives A, I1 and I2 (give shape, or A, I1, I2 and J; with a "
+                                 "shape, J alone may replace its torsion constant)")
+        geometry = _shape(v["shape"], f"{where}.shape")
+        if v["J"] is not None:
+            geometry = geometry.replace(J=v["J"])
+    else:
+        if all(v[key] is None for key in ("A", "I1", "I2", "J")):
+            raise ModelError(f"{where}.shape", "missing: give the shape (rectangle, circle or "
+                                               "tube), or A, I1, I2 and J")
+        for key in ("A", "I1", "I2", "J"):
+            if v[key] is None:
+                raise ModelError(f"{where}.{key}", "missing: a section without a shape needs "
+                                                   "A, I1, I2 and J")
+        geometry = Geometry(A=v["A"], I1=v["I1"], I2=v["I2"], J=v["J"])
+    k = v["shear_factor"]
+    if k is None:
+        if geometry.shape is None:
+            raise ModelError(f"{where}.shear_factor", "missing: a section without a shape "
+                             "needs its shear factor (one number, or [k1, k2])")
+        nu_eff = poisson(E, G) if nu is None else nu
+        if not -1.0 < nu_eff <= 0.5:
+            raise ModelError(f"{where}.shear_factor", "missing: the default (Cowper's, for an "
+                             "isotropic material) needs a Poisson's ratio E/(2G) - 1 in "
+                             f"(-1, 0.5], here {nu_eff:.6g}; give shear_factor")
+    section = Section.from_material(E, v["rho"], geometry, G=G, nu=nu, shear_factor=k)
+    for name in ("EA", "GA1", "GA2", "EI1", "EI2", "GJ", "rhoA", "rhoJ1", "rhoJ2", "rhoJ3"):
+        value = getattr(section, name)
+        if not (math.isfinite(value) and 0.0 < value <= MAX_MAGNITUDE):
+            raise ModelError(where, f"the derived {name} = {value:.6g} is not a positive number "
+                             f"up to {MAX_MAGNITUDE:g} (check the units of the material and "
+                             "the shape)")
+    return section
+
+
+def _shape(raw, where):
+    spec = SCHEMA["sections.*.shape"]
+    _unknown_keys(raw, spec, where)
+    if "type" not in raw:
+        raise ModelError(f"{where}.type", "missing required key (rectangle, circle or tube)")
+    kind = _convert(raw["type"], spec["type"], f"{where}.type")
+    v = _table_value(raw, "sections.*.shape", where, form=kind)
+    if kind == "tube" and v["inner_diameter"] >= v["outer_diameter"]:
+        raise ModelError(f"{where}.inner_diameter", "must be smaller than outer_diameter = "
+                                                    f"{v['outer_diameter']:g}")
+    return SHAPES[kind](**{key: value for key, value in v.items() if key != "type"})
 
 
 def _is_number(x):
@@ -415,6 +547,24 @@ def _convert(value, k, key):
             raise ModelError(key, f"must be positive, got {value}")
         if k.nonnegative and value < 0:
             raise ModelError(key, f"must be non-negative, got {value}")
+        return value
+    if t == "factor":  # a shear factor: one for both directions, or [k1, k2]
+        what = "a number or a list of 2 numbers [k1, k2]"
+        if isinstance(value, list):
+            pair = _numbers(value, key, (2,), what)
+        elif _is_number(value):
+            pair = _numbers([value, value], key, (2,), what)
+        else:
+            raise ModelError(key, f"must be {what}, got {_tname(value)}")
+        if not np.all((pair > 0) & (pair <= 1)):
+            got = f"{pair[0]:g}" if not isinstance(value, list) else \
+                ", ".join(f"{x:g}" for x in pair)
+            raise ModelError(key, f"must be in (0, 1], got {got} (k = 5/6 for a rectangle; "
+                             "its inverse 6/5 is the form factor of other conventions)")
+        return pair
+    if t == "table":
+        if not isinstance(value, dict):
+            raise ModelError(key, f"must be an inline table {{type = ...}}, got {_tname(value)}")
         return value
     if t == "vec3":
         return _numbers(value, key, (3,), "a list of 3 numbers")
