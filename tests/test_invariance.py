@@ -1,6 +1,7 @@
 """Objectivity of the strains and equivariance of the algorithm (THEORY §8.2–8.3)."""
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
 from flexsat import loads_model
@@ -88,3 +89,35 @@ def test_rotating_the_problem_rotates_the_solution():
     assert np.allclose(b.stress, a.stress, rtol=0, atol=1e-11 * np.abs(a.stress).max())
     # and the deformation is large: a real test of the finite-rotation update
     assert np.linalg.norm(a.d[-1] - a.mesh.X[-1]) > 30.0
+
+
+def loop_curvature(increments):
+    """Drive the tip rotation of a one-element cantilever (L_e = 1) through `increments`, then
+    close the loop exactly; return the stiffness point's curvature K − K0 (THEORY §8.4)."""
+    from flexsat.rotations import quat_conj, quat_log
+
+    from helpers import cantilever, system
+
+    s = system(cantilever(length=1.0, elements=1, tip="force = [0.0, 0.0, 0.0]"))
+    m = s.mesh
+    dofs = m.dofs_r(m.beams["beam"].slot_r[-1])
+
+    def turn(theta):
+        delta = np.zeros(m.n_dofs)
+        delta[dofs] = theta
+        s.update(delta)
+
+    for theta in increments:
+        turn(np.asarray(theta, float))
+    turn(quat_log(quat_conj(s.qR[m.beams["beam"].slot_r[-1]])))  # back to the identity
+    return s.KP[0] - m.kappa0[0]
+
+
+def test_r1_update_is_path_dependent():
+    """The seed's incremental (R1) update: a closed loop of rotations at a node that does not
+    retrace itself leaves a curvature |K| ≈ 2.1e-2 (THEORY §8.4, an independent computation);
+    retracing the same increments backwards returns exactly. This documents §9.1."""
+    loop = [[0.5, 0, 0], [0, 0.5, 0], [-0.5, 0, 0], [0, -0.5, 0]]
+    assert np.linalg.norm(loop_curvature(loop)) == pytest.approx(2.1e-2, rel=0.02)
+    back = [[0.5, 0, 0], [0, 0.5, 0], [0, -0.5, 0], [-0.5, 0, 0]]
+    assert np.linalg.norm(loop_curvature(back)) < 1e-14
