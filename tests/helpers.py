@@ -130,3 +130,13 @@ def history(model):
 
 def series(records, key):
     return np.array([r[key] for r in records])
+
+
+def stiffness_and_mass(sys, t):
+    """Dense tangent stiffness (no inertia: no step under way) and mass operator M⁰ of a
+    dynamic system on its free DOFs, for eigenvalue checks."""
+    _, values, _ = sys.assemble(t)
+    mass = np.zeros_like(values)
+    m = sys.integrator.mass_values(sys)
+    mass[sys.n_static_values:sys.n_static_values + m.size] = m
+    return sys.assembler.matrix(values).toarray(), sys.assembler.matrix(mass).toarray()

@@ -11,7 +11,7 @@ from flexsat.rotations import quat_exp, quat_mul
 from flexsat.simulate import System
 
 from helpers import (example, fd_tangent, history, randomize, rel_err, section, series,
-                     tangent)
+                     stiffness_and_mass, tangent)
 from test_tangents import FRAME, LOADS
 
 
@@ -193,11 +193,7 @@ t_end = 1.0
 dt = 0.1
 """
     system = System(loads_model(text))
-    _, values, _ = system.assemble(0.0)
-    K = system.assembler.matrix(values).toarray()
-    M = system.assembler.matrix(np.concatenate([
-        np.zeros(system.n_static_values), system.integrator.mass_values(system)])).toarray()
-    lam, modes = eigh(K, M)
+    lam, modes = eigh(*stiffness_and_mass(system, 0.0))
     nt = system.mesh.n_trans
     u, th = modes[:3 * nt].reshape(nt, 3, -1), modes[3 * nt:].reshape(-1, 3, modes.shape[1])
     energy = {"axial": (u[:, 0] ** 2).sum(0), "bending": (u[:, 1:] ** 2).sum((0, 1)),

@@ -6,6 +6,8 @@ from scipy.linalg import eig
 from flexsat import loads_model
 from flexsat.simulate import System, solve_static
 
+from helpers import stiffness_and_mass
+
 N, L, EI = 24, 1.0, 1.0
 
 
@@ -53,13 +55,7 @@ def frequencies_squared(P, frame="follower"):
         pass
     dynamic = System(loads_model(beck(P, 'type = "dynamic"\nt_end = 1.0\ndt = 0.1', frame)))
     dynamic.restore(static.snapshot())
-    _, values, _ = dynamic.assemble(1.0)
-    K = dynamic.assembler.matrix(values).toarray()
-    mass = np.zeros_like(values)
-    m = dynamic.integrator.mass_values(dynamic)
-    mass[dynamic.n_static_values:dynamic.n_static_values + m.size] = m
-    M = dynamic.assembler.matrix(mass).toarray()
-    lam = eig(K, M, right=False)
+    lam = eig(*stiffness_and_mass(dynamic, 1.0), right=False)
     return lam[np.argsort(np.abs(lam))][:4]
 
 
