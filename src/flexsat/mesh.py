@@ -12,11 +12,10 @@ import numpy as np
 from numpy.polynomial.legendre import leggauss
 
 from . import rotations as rot
-from .model import ModelError
+from .errors import ModelError
 
 GAUSS_XI = 0.5 * (leggauss(2)[0] + 1.0)  # two-point Gauss on [0, 1] (inertia, loads)
 GAUSS_W = 0.5 * leggauss(2)[1]
-AXIS_E3_TOL = 1.0e-6  # rad: a beam this close to e3 takes e1 as its default t1
 
 
 @dataclass
@@ -134,16 +133,10 @@ def _unit(v):
 
 
 def _triad(t3, t1_hint, where):
-    """Reference triad with t3 along the axis and t1 the projection of the hint (§1 of the
-    model format); default hint e3, or e1 for an axis within 1e-6 rad of e3."""
-    if t1_hint is None:
-        t1_hint = np.array([1.0, 0.0, 0.0]) if np.linalg.norm(np.cross(t3, [0, 0, 1.0])) \
-            < AXIS_E3_TOL else np.array([0.0, 0.0, 1.0])
-    t1 = t1_hint - np.dot(t1_hint, t3) * t3
-    if np.linalg.norm(t1) < AXIS_E3_TOL * np.linalg.norm(t1_hint):
+    q = rot.reference_triad(t3, t1_hint)
+    if q is None:
         raise ModelError(f"{where}.t1", "is parallel to the beam axis")
-    t1 = _unit(t1)
-    return rot.matrix_to_quat(np.column_stack([t1, np.cross(t3, t1), t3]))
+    return q
 
 
 def _beam_geometry(beam, a, c, where):

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import ModelError
+from .rotations import reference_triad
 from .section import SHAPES, Geometry, Section, poisson
 
 MAX_ELEMENTS = 1_000_000  # a hostile file must not exhaust memory
@@ -19,21 +21,6 @@ MAX_LIST = 100_000
 MAX_STEPS = 10_000_000  # load or time steps of one analysis
 MAX_ITERATIONS = 1000
 MAX_MAGNITUDE = 1.0e50  # nor overflow the arithmetic (norms of cross products) of the checks
-
-
-class ModelError(Exception):
-    """Bad input: names the file, the key and what is wrong."""
-
-    def __init__(self, key, message, file=None):
-        self.key, self.message, self.file = key, message, file
-        super().__init__(str(self))
-
-    def __str__(self):
-        where = f"{self.file}: " if self.file else ""
-        text = f"{where}{self.key}: {self.message}" if self.key else f"{where}{self.message}"
-        # one line: a quoted TOML key (or a file name) may hold newlines or other controls
-        return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii")
-                       for c in text)
 
 
 # --------------------------------------------------------------------------- schema
@@ -627,8 +614,6 @@ def _check_name(name, key):
 
 
 def _check_model(m):
-    from .mesh import _triad  # the mesh's own triad construction (mesh imports this module)
-
     if not m.beams:
         raise ModelError("beams", "the model has no beam ([[beams]] is empty)")
     for name in m.points:
@@ -672,7 +657,8 @@ def _check_model(m):
         # parallel to the axis there; a bad t1 is an input error of the file, found by `check`
         axis = c - a if b.arc_center is None else \
             np.cross(np.cross(a - b.arc_center, c - b.arc_center), a - b.arc_center)
-        _triad(axis / np.linalg.norm(axis), b.t1, where)
+        if reference_triad(axis / np.linalg.norm(axis), b.t1) is None:
+            raise ModelError(f"{where}.t1", "is parallel to the beam axis")
     total = sum(b.elements for b in m.beams)
     if total > MAX_ELEMENTS:
         raise ModelError("beams", f"{total} elements in all, more than {MAX_ELEMENTS}")

@@ -266,3 +266,20 @@ def tangent_transpose_apply(theta, v):
 def quats_to_matrices(q):
     """(n, 4) quaternions to (n, 3, 3) matrices."""
     return np.array([quat_to_matrix(qi) for qi in q]).reshape(-1, 3, 3)
+
+
+AXIS_E3_TOL = 1.0e-6  # rad: a beam this close to e3 takes e1 as its default t1
+
+
+def reference_triad(t3, t1_hint=None):
+    """Quaternion of the triad (t1, t2, t3) with t3 along a unit axis and t1 the projection of
+    the hint normal to it (default e3, or e1 for an axis within 1e-6 rad of e3); None when the
+    hint is parallel to the axis."""
+    if t1_hint is None:
+        t1_hint = np.array([1.0, 0.0, 0.0]) if np.linalg.norm(np.cross(t3, [0, 0, 1.0])) \
+            < AXIS_E3_TOL else np.array([0.0, 0.0, 1.0])
+    t1 = t1_hint - np.dot(t1_hint, t3) * t3
+    if np.linalg.norm(t1) < AXIS_E3_TOL * np.linalg.norm(t1_hint):
+        return None
+    t1 = t1 / np.linalg.norm(t1)
+    return matrix_to_quat(np.column_stack([t1, np.cross(t3, t1), t3]))

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from ..model import ModelError
+from ..errors import ModelError
 from . import plot as P
 
 FORMATS = (".gif", ".mp4")

@@ -24,7 +24,7 @@ from matplotlib.patches import Circle
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 from matplotlib.transforms import Bbox, IdentityTransform
 
-from ..model import ModelError
+from ..errors import ModelError
 
 PLANES = {"12": (0, 1), "23": (1, 2), "13": (0, 2)}
 OBSERVERS = ("inertial", "floating")

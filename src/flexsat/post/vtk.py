@@ -27,7 +27,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..model import ModelError
+from ..errors import ModelError
 
 VTK_LINE = 3
 

@@ -1,0 +1,16 @@
+"""Errors that reach the user: bad input (file, key, what is wrong)."""
+
+
+class ModelError(Exception):
+    """Bad input: names the file, the key and what is wrong."""
+
+    def __init__(self, key, message, file=None):
+        self.key, self.message, self.file = key, message, file
+        super().__init__(str(self))
+
+    def __str__(self):
+        where = f"{self.file}: " if self.file else ""
+        text = f"{where}{self.key}: {self.message}" if self.key else f"{where}{self.message}"
+        # one line: a quoted TOML key (or a file name) may hold newlines or other controls
+        return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii")
+                       for c in text)
