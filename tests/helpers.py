@@ -4,8 +4,11 @@ from importlib.resources import files
 
 import numpy as np
 
-from flexsat import load_model, loads_model
-from flexsat.simulate import System, solve_dynamic
+from flexsat import Simulation, load_model, loads_model
+from flexsat.assembly import Equations
+from flexsat.integrators import make_integrator
+from flexsat.mesh import build_mesh
+from flexsat.state import State
 
 
 EXAMPLES = files("flexsat") / "examples"  # the examples as shipped in the package
@@ -63,8 +66,36 @@ max_iterations = 40
 """
 
 
+class Probe:
+    """The pieces of a run, not stepped: mesh, integrator, equations and a State at the
+    reference, for tests that evaluate residuals and tangents at chosen states."""
+
+    def __init__(self, model):
+        self.model = model
+        self.mesh = build_mesh(model)
+        self.integrator = make_integrator(model.analysis)
+        self.equations = Equations(self.mesh, model, self.integrator)
+        self.state = State.reference(self.mesh)
+        self.free = self.equations.free
+
+    def assemble(self, t):
+        return self.equations.assemble(self.state, t)
+
+    def update(self, delta):
+        self.equations.update(self.state, delta)
+
+    def snapshot(self):
+        return self.state.configuration()
+
+    def restore(self, saved):
+        self.state.restore_configuration(saved)
+
+    def matrix(self, values):
+        return self.equations.matrix(values)
+
+
 def system(text):
-    return System(loads_model(text))
+    return Probe(loads_model(text))
 
 
 def randomize(sys, rng, translation=0.3, rotation=0.5, times=3):
@@ -84,7 +115,7 @@ def fd_tangent(sys, t, residual=None, eps=1e-6, also=()):
     Systems in `also` (same mesh) are perturbed identically, for residuals that combine them."""
     residual = residual or (lambda: sys.assemble(t)[0])
     systems = (sys, *also)
-    free = sys.assembler.free
+    free = sys.free
     base = [s.snapshot() for s in systems]
     K = np.zeros((len(free), len(free)))
     for j, dof in enumerate(free):
@@ -103,7 +134,7 @@ def fd_tangent(sys, t, residual=None, eps=1e-6, also=()):
 
 def tangent(sys, t):
     _, values, _ = sys.assemble(t)
-    return sys.assembler.matrix(values).toarray()
+    return sys.matrix(values).toarray()
 
 
 def rel_err(A, B):
@@ -119,13 +150,15 @@ def example(name, **analysis):
 
 
 def history(model):
-    """(times, output records, final system) of a dynamic run."""
-    system = System(model)
+    """(times, output records, final Simulation) of a run."""
     times, records = [], []
-    for t, result in solve_dynamic(system):
-        times.append(t)
-        records.append(system.record(t, result))
-    return np.array(times), records, system
+
+    def keep(sim, result):
+        times.append(sim.time)
+        records.append(sim.record(sim.time, result))
+
+    sim = Simulation(model, hooks=[keep]).run()
+    return np.array(times), records, sim
 
 
 def series(records, key):
@@ -136,7 +169,5 @@ def stiffness_and_mass(sys, t):
     """Dense tangent stiffness (no inertia: no step under way) and mass operator M⁰ of a
     dynamic system on its free DOFs, for eigenvalue checks."""
     _, values, _ = sys.assemble(t)
-    mass = np.zeros_like(values)
-    m = sys.integrator.mass_values(sys)
-    mass[sys.n_static_values:sys.n_static_values + m.size] = m
-    return sys.assembler.matrix(values).toarray(), sys.assembler.matrix(mass).toarray()
+    mass = sys.equations.operator(sys.state, t, "mass")
+    return sys.matrix(values).toarray(), mass.toarray()

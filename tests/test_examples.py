@@ -11,7 +11,10 @@ import pytest
 
 from flexsat.cli import main
 
+from fingerprint import STORE, fingerprint
 from helpers import EXAMPLES
+
+FINGERPRINTS = np.load(STORE)
 
 NAMES = sorted(p.name.removesuffix(".toml") for p in EXAMPLES.iterdir()
                if p.name.endswith(".toml"))
@@ -55,6 +58,17 @@ def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
                                g["relative_position"][()], rtol=0, atol=1e-9)
         for point in f["points"]:
             assert f["points"][point]["position"].shape == (nt, 3)
+    # the results of the core before its redesign (tests/fingerprint.py), to 1e-10 of the scale
+    # of each dataset; the final Newton residuals are round-off and left out
+    stored = [k for k in FINGERPRINTS.files if k.startswith(f"{name}:")
+              and not k.endswith("solver/residual")]
+    assert stored
+    now = fingerprint(tmp_path / f"{name}.h5")
+    for key in stored:
+        reference = FINGERPRINTS[key]
+        value = now[key.split(":", 1)[1]]
+        scale = max(np.abs(reference).max(), 1e-300)
+        assert np.abs(value - reference).max() <= 1e-10 * scale, key
 
 
 def test_rollup_example_closes_the_circle(tmp_path):

@@ -1,8 +1,9 @@
 """flexsat: dynamics of flexible spacecraft and multibody systems of geometrically exact rods."""
 
-from .model import Model, ModelError, load_model, loads_model
+from .errors import ModelError, SolverError
+from .model import Model, load_model, loads_model
 from .results import Results
-from .simulate import SolverError, simulate
+from .simulation import Simulation, simulate
 
-__all__ = ["Model", "ModelError", "Results", "SolverError", "load_model", "loads_model",
-           "simulate"]
+__all__ = ["Model", "ModelError", "Results", "Simulation", "SolverError", "load_model",
+           "loads_model", "simulate"]

@@ -1,13 +1,18 @@
-"""Global sparse assembly and the linear solve of the Newton system (THEORY §4.13).
+"""The discrete equations: a sum of named terms on one fixed sparsity pattern (theory §12).
 
-The sparsity pattern is fixed by the mesh: it is built once from every block's (row, column)
-indices, with the held DOFs removed, and each assembly is a single ``bincount`` of the block
-values into the CSC data array. The tangent is non-symmetric; it is factorized by SuperLU.
+:class:`Equations` gathers the active terms of a model, builds the pattern of the global
+tangent once from every term's (row, column) blocks, with the held DOFs removed, and in each
+Newton iteration adds every term's residual and tangent values; the tangent is then a single
+``bincount`` of the values into the CSC data array. Named operators ("mass", "damping",
+"constraint", or any term by its name) are assembled from the same pattern.
 """
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
+
+from .elements.rod2 import update_configuration
+from .terms import TERMS
 
 
 class SingularTangent(RuntimeError):
@@ -15,6 +20,8 @@ class SingularTangent(RuntimeError):
 
 
 class Assembler:
+    """The free-free sparsity pattern, and values → CSC by one bincount."""
+
     def __init__(self, n_dofs, fixed, rows, cols):
         """rows, cols: flat global indices of every tangent entry, in the order of the values
         passed to :meth:`matrix`."""
@@ -42,3 +49,77 @@ class Assembler:
             return splu(self.matrix(values)).solve(rhs)
         except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
             raise SingularTangent(str(exc)) from None
+
+
+class Equations:
+    """Residual and tangent of a meshed model as the sum of its terms; the configuration
+    update on the manifold (theory §5.4)."""
+
+    def __init__(self, mesh, model, integrator=None):
+        self.mesh = mesh
+        terms = [cls(mesh, model, integrator) for cls in TERMS]
+        if integrator is not None:  # the inertia term belongs to the scheme
+            terms.insert(2, integrator.inertia_term(mesh, model))
+        self.terms = {t.name: t for t in terms if t.active}
+        rows, cols, self.slices, start = [], [], {}, 0
+        for name, term in self.terms.items():
+            r, c = term.pattern()
+            rows.append(np.ravel(r))
+            cols.append(np.ravel(c))
+            self.slices[name] = slice(start, start + rows[-1].size)
+            start += rows[-1].size
+        self.n_values = start
+        self.assembler = Assembler(mesh.n_dofs, mesh.fixed, np.concatenate(rows),
+                                   np.concatenate(cols))
+        self.free = self.assembler.free
+        # the round-off floor of the residual: the strains of stiff elements lose ε of the
+        # chord, and their resultants ε C; the residual cannot be trusted below that
+        self.residual_floor = 8 * np.finfo(float).eps * np.sqrt(np.sum(
+            (mesh.C.max(axis=1) * (1.0 + mesh.length)) ** 2))
+
+    def __getitem__(self, name):
+        return self.terms[name]
+
+    def __contains__(self, name):
+        return name in self.terms
+
+    def assemble(self, state, t):
+        """Residual P (all DOFs), tangent values (pattern order) and the force scale (the
+        largest norm of a term's forces or of the residual)."""
+        r = np.zeros(self.mesh.n_dofs)
+        values = np.empty(self.n_values)
+        scale = 0.0
+        for name, term in self.terms.items():
+            scale = max(scale, term.add(state, t, r, values[self.slices[name]]))
+        return r, values, max(scale, float(np.linalg.norm(r)))
+
+    def operator_values(self, state, t, names):
+        """Tangent values of the named operators alone (pattern order, zero elsewhere): an
+        operator is a term's name (its full tangent) or a name in a term's ``operators``."""
+        values = np.zeros(self.n_values)
+        r = np.zeros(self.mesh.n_dofs)
+        for name, term in self.terms.items():
+            part = values[self.slices[name]]
+            if name in names:
+                term.add(state, t, r, part)
+            for op, evaluate in getattr(term, "operators", {}).items():
+                if op in names:
+                    part += evaluate(state, t)
+        return values
+
+    def operator(self, state, t, *names):
+        """A named operator on the free DOFs as a CSC matrix, e.g. ``operator(s, t, "mass")``."""
+        return self.assembler.matrix(self.operator_values(state, t, names))
+
+    def matrix(self, values):
+        return self.assembler.matrix(values)
+
+    def solve(self, values, rhs):
+        return self.assembler.solve(values, rhs)
+
+    def update(self, state, delta):
+        """Apply a full-length increment to the configuration (theory §5.4)."""
+        m = self.mesh
+        update_configuration(delta, m.n_trans, state.d, state.qR, state.qP, state.KP,
+                             state.qI, m.conn_r, m.length, m.inertia.slot_r, m.inertia.N)
+        state.lam += delta[m.lambda_offset:]

@@ -164,7 +164,7 @@ def cmd_check(args):
 
 def cmd_run(args):
     from .results import ResumeError
-    from .simulate import SolverError, simulate
+    from .simulation import SolverError, simulate
 
     model = load_model(args.model)
     build_mesh(model)  # geometry errors are input errors: report them before any output

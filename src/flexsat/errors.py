@@ -14,3 +14,16 @@ class ModelError(Exception):
         # one line: a quoted TOML key (or a file name) may hold newlines or other controls
         return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii")
                        for c in text)
+
+
+class SolverError(RuntimeError):
+    """A step failed to converge; carries the residual history."""
+
+    def __init__(self, message, history, time=None):
+        self.history, self.time, self.cuts = history, time, 0
+        super().__init__(message)
+
+    def describe(self):
+        cut = f" (after halving the step {self.cuts} times)" if self.cuts else ""
+        return (f"step at time {self.time:g} failed{cut}: {self}; residual history "
+                + ", ".join(f"{h:.3e}" for h in self.history))

@@ -61,46 +61,44 @@ def kepler_step(r0, v0, dt, mu, tol=1e-13, max_iterations=50):
 
 
 class FloatingFrame:
-    """Z, Ż of the floating frame: it follows the centre of mass of a free structure, about a
-    central body of gravitational parameter mu (0: none)."""
+    """The floating frame: it follows the centre of mass of a free structure, about a central
+    body of gravitational parameter mu (0: none). Z, Ż live in the State."""
 
-    def __init__(self, Z, V, total_mass, mu=0.0, method="rk4"):
-        self.Z, self.V = np.array(Z, float), np.array(V, float)
+    def __init__(self, total_mass, mu=0.0, method="rk4"):
         self.total_mass, self.mu, self.method = total_mass, mu, method
 
     def gravity(self, Z):
         """Monopole acceleration −μ Z/|Z|³ (zero without a central body)."""
         return -self.mu * Z / np.linalg.norm(Z) ** 3 if self.mu else np.zeros(3)
 
-    def step(self, t, h, resultant):
-        """Advance over [t, t + h]; `resultant(s)` is the applied non-gravitational force with
-        the rotations frozen at t. Returns the non-gravitational part of Z̈ at t + h."""
+    def step(self, state, t, h, resultant):
+        """Advance Z, Ż over [t, t + h]; `resultant(s)` is the applied non-gravitational force
+        with the rotations frozen at t. Returns the non-gravitational part of Z̈ at t + h."""
 
         def accel(Z, s):
             return self.gravity(Z) + resultant(s) / self.total_mass
 
         if self.method == "kepler":  # no applied force acts (checked with the model)
-            self.Z, self.V = kepler_step(self.Z, self.V, h, self.mu)
+            Z, V = kepler_step(state.Z, state.V, h, self.mu)
         else:
-            self.Z, self.V = rk4_step(self.Z, self.V, t, h, accel)
+            Z, V = rk4_step(state.Z, state.V, t, h, accel)
+        state.Z[...], state.V[...] = Z, V
         return self.acceleration(t + h, resultant)
 
     def acceleration(self, t, resultant):
         """Non-gravitational part of Z̈ at t: the near field's frame acceleration."""
         return resultant(t) / self.total_mass
 
-    def reposition(self, r, rdot):
-        """Move the origin onto the centre of mass (seed eq. 4.6a)."""
-        self.Z, self.V = self.Z + r, self.V + rdot
-
 
 class InertialFrame:
     """Z ≡ 0: the near field is the whole motion (gravity, if any, then acts in full)."""
 
-    def __init__(self, mu=0.0):
-        self.Z, self.V, self.mu = np.zeros(3), np.zeros(3), mu
+    mu = 0.0
 
-    def step(self, t, h, resultant):
+    def gravity(self, Z):
+        return np.zeros(3)
+
+    def step(self, state, t, h, resultant):
         return np.zeros(3)
 
     def acceleration(self, t, resultant):

@@ -9,13 +9,12 @@ rotation slot. Global DOFs: translation slot s owns 3s..3s+2, rotation slot r ow
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.polynomial.legendre import leggauss
 
 from . import rotations as rot
+from .elements import rod2
 from .errors import ModelError
 
-GAUSS_XI = 0.5 * (leggauss(2)[0] + 1.0)  # two-point Gauss on [0, 1] (inertia, loads)
-GAUSS_W = 0.5 * leggauss(2)[1]
+GAUSS_XI, GAUSS_W = rod2.INERTIA_RULE  # the element's inertia quadrature on [0, 1]
 
 
 @dataclass
@@ -31,8 +30,9 @@ class BeamNodes:
 
 @dataclass
 class InertiaPoints:
-    """Points that carry mass and a rotation (THEORY §4.7): the two Gauss points of every
-    element (element e owns points 2e, 2e+1) followed by the concentrated masses."""
+    """Points that carry mass and a rotation (THEORY §4.7): the inertia quadrature points of
+    every element (element e owns points g·e … g·e + g − 1, g = len(GAUSS_XI)) followed by the
+    concentrated masses."""
 
     slot_t: np.ndarray  # (n, 2) translation slots interpolated at the point
     slot_r: np.ndarray  # (n, 2) rotation slots interpolated at the point
@@ -74,6 +74,7 @@ class Mesh:
     C: np.ndarray  # (ne, 6) diag(GA1, GA2, EA, EI1, EI2, GJ)
     rhoA: np.ndarray  # (ne,)
     J: np.ndarray  # (ne, 3) diagonal of the section inertia
+    damping: np.ndarray  # (ne,) stiffness-proportional damping coefficient of the section
     fixed: np.ndarray  # (n_dofs,) bool: DOF held by a clamp or pin
     inertia: InertiaPoints
     revolutes: "Revolutes"
@@ -86,6 +87,10 @@ class Mesh:
     def n_dofs(self):
         """Translations, rotations, then two Lagrange multipliers per revolute joint."""
         return 3 * (self.n_trans + self.n_rot) + 2 * len(self.revolutes.slot_a)
+
+    @property
+    def n_lambda(self):
+        return 2 * len(self.revolutes.slot_a)
 
     @property
     def lambda_offset(self):
@@ -221,13 +226,13 @@ def build_mesh(model):
     ne = len(conn_t)
     dx = X[conn_t[:, 1]] - X[conn_t[:, 0]]
     length = np.linalg.norm(dx, axis=1)
-    q0_mid, q0_gauss = np.empty((ne, 4)), np.empty((ne, 2, 4))
+    q0_mid, q0_gauss = np.empty((ne, 4)), np.empty((ne, len(GAUSS_XI), 4))
     gamma0, kappa0 = np.empty((ne, 3)), np.empty((ne, 3))
     for e in range(ne):
         # geodesic interpolation of the nodal reference triads: Λ0(ξ) = Λ0_1 exp[ξ φ0]
         phi = rot.quat_log(rot.quat_mul(rot.quat_conj(qn[e, 0]), qn[e, 1]))
         q0_mid[e] = rot.quat_mul(qn[e, 0], rot.quat_exp(0.5 * phi))
-        for g in range(2):
+        for g in range(len(GAUSS_XI)):
             q0_gauss[e, g] = rot.quat_mul(qn[e, 0], rot.quat_exp(GAUSS_XI[g] * phi))
         kappa0[e] = phi / length[e]
         gamma0[e] = rot.quat_to_matrix(q0_mid[e]).T @ dx[e] / length[e] - np.array([0, 0, 1.0])
@@ -238,14 +243,15 @@ def build_mesh(model):
     mass_r = np.array([next(iter(point_rot[ms.at].values())) for ms in masses], int)
     mass_J = np.array([np.zeros((3, 3)) if ms.inertia is None else ms.inertia
                        for ms in masses]).reshape(-1, 3, 3)
+    ng = len(GAUSS_XI)
     inertia = InertiaPoints(
-        slot_t=np.concatenate([np.repeat(conn_t, 2, axis=0), np.stack([mass_t] * 2, 1)]),
-        slot_r=np.concatenate([np.repeat(conn_r, 2, axis=0), np.stack([mass_r] * 2, 1)]),
+        slot_t=np.concatenate([np.repeat(conn_t, ng, axis=0), np.stack([mass_t] * 2, 1)]),
+        slot_r=np.concatenate([np.repeat(conn_r, ng, axis=0), np.stack([mass_r] * 2, 1)]),
         N=np.concatenate([np.tile(np.stack([1 - GAUSS_XI, GAUSS_XI], 1), (ne, 1)),
                           np.tile([1.0, 0.0], (len(masses), 1))]),
         weight=np.concatenate([np.outer(length, GAUSS_W).ravel(), np.ones(len(masses))]),
-        rhoA=np.concatenate([np.repeat(rhoA, 2), [ms.mass for ms in masses]]),
-        J=np.concatenate([np.repeat(np.array([np.diag(j) for j in J]), 2, axis=0), mass_J]),
+        rhoA=np.concatenate([np.repeat(rhoA, ng), [ms.mass for ms in masses]]),
+        J=np.concatenate([np.repeat(np.array([np.diag(j) for j in J]), ng, axis=0), mass_J]),
         q0=np.concatenate([q0_gauss.reshape(-1, 4), np.tile([0.0, 0.0, 0.0, 1.0],
                                                             (len(masses), 1))]),
     )
@@ -253,6 +259,7 @@ def build_mesh(model):
         X=X, n_rot=n_rot, beams=beams, points=point_slot, point_rot=point_rot,
         conn_t=conn_t, conn_r=conn_r, length=length, q0_mid=q0_mid, gamma0=gamma0,
         kappa0=kappa0, C=np.array([s.C for s in sec]), rhoA=rhoA, J=J,
+        damping=np.array([s.damping for s in sec], float),
         fixed=np.zeros(3 * (len(X) + n_rot) + 2 * len(revolute_joints), bool),
         inertia=inertia, revolutes=_revolutes(revolute_joints, point_rot),
     )

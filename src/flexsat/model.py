@@ -7,7 +7,7 @@ it. Every error is a :class:`ModelError` naming the file, the key and what is wr
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -83,6 +83,10 @@ SCHEMA = {
                   positive=True, form=_M),
         "J": Key("float", "Torsion constant, GJ = G J (a section without a shape; with a shape "
                  "it replaces the shape's value).", positive=True, form=_M),
+        "damping": Key("float", "Stiffness-proportional material damping c (time): the "
+                       "resultants gain c C (strain rate); a mode of frequency omega is damped "
+                       "with ratio c omega / 2; rigid motion is never damped. Dynamic analyses.",
+                       default=0.0, nonnegative=True),
         "shear_factor": Key("factor", "Shear factor k, GA_i = k_i G A: one number for both "
                             "directions or [k1, k2], each in (0, 1] (default with a shape: "
                             "Cowper's (1966) factor at the material's Poisson's ratio).",
@@ -432,7 +436,8 @@ def _section(raw, where):
     _unknown_keys(raw, spec, where)
     first = {}  # form -> its first key in the file
     for key in raw:
-        first.setdefault(spec[key].form, key)
+        if spec[key].form:
+            first.setdefault(spec[key].form, key)
     if len(first) > 1:
         later, earlier = sorted(first.values(), key=list(raw).index)[::-1]
         raise ModelError(f"{where}.{later}", f"cannot be given with {earlier}: a section is "
@@ -478,7 +483,8 @@ def _section(raw, where):
             raise ModelError(f"{where}.shear_factor", "missing: the default (Cowper's, for an "
                              "isotropic material) needs a Poisson's ratio E/(2G) - 1 in "
                              f"(-1, 0.5], here {nu_eff:.6g}; give shear_factor")
-    section = Section.from_material(E, v["rho"], geometry, G=G, nu=nu, shear_factor=k)
+    section = replace(Section.from_material(E, v["rho"], geometry, G=G, nu=nu, shear_factor=k),
+                      damping=v["damping"])
     for name in ("EA", "GA1", "GA2", "EI1", "EI2", "GJ", "rhoA", "rhoJ1", "rhoJ2", "rhoJ3"):
         value = getattr(section, name)
         if not (math.isfinite(value) and 0.0 < value <= MAX_MAGNITUDE):

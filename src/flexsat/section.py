@@ -42,6 +42,7 @@ class Section:
     rhoJ1: float = 0.0
     rhoJ2: float = 0.0
     rhoJ3: float | None = None
+    damping: float = 0.0  # stiffness-proportional material damping c (time)
 
     @property
     def C(self):

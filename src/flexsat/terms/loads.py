@@ -4,7 +4,7 @@ A fixed load adds a constant vector times its history to the external force. A f
 has constant components along the current section axes, n̄ = Λ N̄ (eq. 3.3b), and a load
 stiffness [A.5] (force) or its moment analogue. Point follower loads use the triad of the node
 (of the named beam, or the first beam ending at the point); distributed loads are integrated by
-two-point Gauss with the rotations stored at the Gauss points.
+the element's inertia quadrature with the rotations stored at those points.
 """
 
 from dataclasses import dataclass
@@ -13,8 +13,8 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from .mesh import GAUSS_W, GAUSS_XI
-from .rotations import hat, quat_mul, quat_to_matrix
+from ..mesh import GAUSS_W, GAUSS_XI
+from ..rotations import hat, quat_mul, quat_to_matrix
 
 _GX = GAUSS_XI.copy()  # frozen into the compiled kernels
 _GW = GAUSS_W.copy()
@@ -107,6 +107,74 @@ def build_loads(model, mesh, static):
     )
 
 
+class AppliedLoads:
+    """Fixed loads (a vector times its history) and follower loads with their load stiffness."""
+
+    name = "loads"
+
+    def __init__(self, mesh, model, integrator):
+        self.mesh = mesh
+        self.set = ls = build_loads(model, mesh, static=model.analysis.type == "static")
+        self.edofs = mesh.element_dofs()
+        self.res_pf = np.zeros((len(ls.pf_r), 6))
+        self.tan_pf = np.zeros((len(ls.pf_r), 2, 3, 3))
+        self.res_df = np.zeros((len(ls.df_elem), 12))
+        self.tan_df = np.zeros((len(ls.df_elem), 2, 2, 2, 3, 3))
+        self.pf_dofs = np.concatenate([mesh.dofs_t(ls.pf_t), mesh.dofs_r(ls.pf_r)], axis=1)
+
+    @property
+    def active(self):
+        return len(self.set.histories) > 0
+
+    def pattern(self):
+        m, ls = self.mesh, self.set
+        pf_u, pf_th = m.dofs_t(ls.pf_t), m.dofs_r(ls.pf_r)  # (npf, 3)
+        df_dofs = self.edofs[ls.df_elem].reshape(-1, 2, 2, 3)  # [k, node, u|θ, i]
+        rows = [np.broadcast_to(np.stack([pf_u, pf_th], 1)[:, :, :, None], (len(pf_u), 2, 3, 3)),
+                np.broadcast_to(df_dofs.transpose(0, 2, 1, 3)[:, :, :, None, :, None],
+                                (len(df_dofs), 2, 2, 2, 3, 3))]
+        cols = [np.broadcast_to(pf_th[:, None, None, :], (len(pf_u), 2, 3, 3)),
+                np.broadcast_to(df_dofs[:, None, None, :, 1, None, :],
+                                (len(df_dofs), 2, 2, 2, 3, 3))]
+        return (np.concatenate([x.ravel() for x in rows]),
+                np.concatenate([x.ravel() for x in cols]))
+
+    def _followers(self, state, t):
+        m, ls = self.mesh, self.set
+        scale = ls.factors(t)
+        if len(ls.pf_r):
+            point_follower(state.qR, ls.pf_r, ls.pf_q0, ls.pf_FM, scale[ls.pf_load],
+                           self.res_pf, self.tan_pf)
+        if len(ls.df_elem):
+            distributed_follower(state.qI, ls.df_elem, m.length, ls.df_FM, scale[ls.df_load],
+                                 self.res_df, self.tan_df)
+
+    def add(self, state, t, r, values):
+        m, ls = self.mesh, self.set
+        f_ext = ls.fixed_vector(t)
+        r -= f_ext
+        self._followers(state, t)
+        n = m.n_dofs
+        if len(ls.pf_r):
+            r += np.bincount(self.pf_dofs.ravel(), self.res_pf.ravel(), minlength=n)
+        if len(ls.df_elem):
+            r += np.bincount(self.edofs[ls.df_elem].ravel(), self.res_df.ravel(), minlength=n)
+        values[...] = np.concatenate([self.tan_pf.ravel(), self.tan_df.ravel()])
+        return float(np.linalg.norm(f_ext))
+
+    def resultant(self, state, t):
+        """Resultant of the applied forces at t in the configuration of `state` (seed eq.
+        3.6a: fixed forces, and follower forces with the rotations of this configuration)."""
+        m, ls = self.mesh, self.set
+        F = ls.fixed_vector(t)[:3 * m.n_trans].reshape(-1, 3).sum(axis=0)
+        self._followers(state, t)
+        if len(ls.pf_r):
+            F -= self.res_pf[:, :3].sum(axis=0)
+        if len(ls.df_elem):
+            F -= self.res_df[:, [0, 1, 2, 6, 7, 8]].reshape(-1, 2, 3).sum(axis=(0, 1))
+        return F
+
+
 @njit(cache=True)
 def point_follower(qR, slot_r, q0, FM, scale, res, tan):
     """Point follower force/moment at nodes: residual −Λ(F, M), load stiffness
@@ -123,16 +191,16 @@ def point_follower(qR, slot_r, q0, FM, scale, res, tan):
 
 @njit(cache=True)
 def distributed_follower(qI, elem, length, FM, scale, res, tan):
-    """Distributed follower loads by two-point Gauss with the Gauss-point rotations
-    (inertia points 2e, 2e+1 of element e).
+    """Distributed follower loads by the element's inertia quadrature with the rotations of
+    its points (inertia points g·e + k of element e).
     res (n, 12) in element order; tan (n, 2, 2, 2, 3, 3) = [force|moment][I][J] blocks."""
     for k in range(elem.shape[0]):
         e = elem[k]
         res[k, :] = 0.0
         tan[k] = 0.0
-        for g in range(2):
+        for g in range(_GX.shape[0]):
             wl = _GW[g] * length[e] * scale[k]
-            Lam = quat_to_matrix(qI[2 * e + g])
+            Lam = quat_to_matrix(qI[_GX.shape[0] * e + g])
             f = Lam @ FM[k, :3]
             m = Lam @ FM[k, 3:]
             N = np.array([1.0 - _GX[g], _GX[g]])

@@ -12,7 +12,7 @@ blocks s λ_i hat(p_b) hat(e_a) (aa), −s λ_i hat(e_a) hat(p_b) (ab), and thei
 
 import numpy as np
 
-from .rotations import hat, quat_to_matrix
+from ..rotations import hat, quat_to_matrix
 
 
 def pattern(mesh):
@@ -62,3 +62,40 @@ def constraint_terms(mesh, qR, lam, scale):
     r[mesh.lambda_offset:] = scale * g.ravel()
     transposed = coupling.transpose(0, 3, 1, 2)  # (n, 2 λ, 2 ends, 3)
     return r, g, (hess.ravel(), coupling.ravel(), transposed.ravel())
+
+
+class Revolutes:
+    """Revolute joints: multiplier forces in the moment residual, constraint rows s g_i, and
+    their tangent (multiplier Hessian and coupling blocks)."""
+
+    name = "joints"
+
+    def __init__(self, mesh, model, integrator):
+        self.mesh = mesh
+        # the scale s of the constraint rows: a rotational stiffness of the model
+        self.scale = float(np.median(mesh.C[:, 3:].max(axis=1) / mesh.length))
+        self.constraint = np.zeros((len(mesh.revolutes.slot_a), 2))
+        self.operators = {"constraint": self.coupling}
+
+    @property
+    def active(self):
+        return len(self.mesh.revolutes.slot_a) > 0
+
+    def pattern(self):
+        rows, cols = pattern(self.mesh)
+        return (np.concatenate([x.ravel() for x in rows]),
+                np.concatenate([x.ravel() for x in cols]))
+
+    def add(self, state, t, r, values):
+        res, self.constraint, blocks = constraint_terms(self.mesh, state.qR, state.lam,
+                                                        self.scale)
+        r += res
+        values[...] = np.concatenate(blocks)
+        return 0.0
+
+    def coupling(self, state, t):
+        """The constraint blocks B, B^T alone (no multiplier Hessian): the acceleration-level
+        constraint of the initial accelerations."""
+        _, _, (hess, coupling, transposed) = constraint_terms(self.mesh, state.qR, state.lam,
+                                                              self.scale)
+        return np.concatenate([np.zeros_like(hess), coupling, transposed])

@@ -1,0 +1,1 @@
+"""Finite elements: each module declares its nodes and quadrature and holds its kernels."""

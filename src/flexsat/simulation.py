@@ -1,0 +1,165 @@
+"""A run, step by step: :class:`Simulation` (``.step()``, ``.time``, ``.t_end``, ``.close()``)
+and :func:`simulate`, which runs it to the end.
+
+A Simulation builds the mesh, the integrator, the equations (the model's terms) and the State,
+takes the initial step, and then advances one grid step per ``step()``, writing every output
+step to the results file; a failed step leaves status "failed" and every earlier step intact.
+"""
+
+from pathlib import Path
+
+import numpy as np
+
+from .assembly import Equations
+from .errors import SolverError
+from .integrators import make_integrator
+from .mesh import build_mesh
+from .model import Model, load_model
+from .results import ResultsWriter
+from .rotations import quat_mul, quats_to_matrices
+from .solvers.dynamic import DynamicSolver
+from .solvers.static import StaticSolver
+from .solvers.stepping import interval, time_grid
+from .state import State
+
+
+class Simulation:
+    """One analysis of a model; `model` is a :class:`flexsat.Model` or a path to a model file.
+    With `output`, results are written there (HDF5); with `resume`, the run in `output`
+    continues from its last checkpoint (same model text required). Each of `hooks` is called
+    as ``hook(simulation, newton_result)`` after every grid step (the initial state too): a
+    per-step plugin (progress display, monitoring, control)."""
+
+    def __init__(self, model, output=None, resume=False, hooks=()):
+        self.model = model if isinstance(model, Model) else load_model(Path(model))
+        a = self.model.analysis
+        self.mesh = build_mesh(self.model)
+        self.integrator = make_integrator(a)
+        self.equations = Equations(self.mesh, self.model, self.integrator)
+        self.state = State.reference(self.mesh)
+        if a.type == "static":
+            self.solver = StaticSolver(self.equations, self.state, a)
+        else:
+            self.solver = DynamicSolver(self.equations, self.state, self.integrator, self.model)
+        self.grid = time_grid(a)
+        self.hooks = list(hooks)
+        self.writer = None
+        if resume:
+            self.writer = ResultsWriter(output, self.model, self.mesh, resume=True)
+            saved, t_last = self.writer.checkpoint()
+            self.state.load(saved)
+            self.k = int(np.argmin(np.abs(self.grid - t_last)))
+            return
+        if output is not None:
+            self.writer = ResultsWriter(output, self.model, self.mesh)
+        self.k = 0
+        result = self._guard(self.solver.start)
+        self._output(result)
+
+    @property
+    def time(self):
+        """Time (static: load factor) of the current state."""
+        return float(self.grid[self.k])
+
+    @property
+    def t_end(self):
+        return float(self.grid[-1])
+
+    @property
+    def done(self):
+        return self.k == len(self.grid) - 1
+
+    def step(self):
+        """Advance one grid step (with cut-back inside); returns its NewtonResult."""
+        t0, t1 = self.grid[self.k], self.grid[self.k + 1]
+        result = self._guard(interval, self.state, t0, t1, self.solver.advance)
+        self.k += 1
+        self._output(result)
+        return result
+
+    def run(self):
+        """Step to the end and close the results (status "complete")."""
+        while not self.done:
+            self.step()
+        self.close()
+        return self
+
+    def close(self, status="complete", message=""):
+        if self.writer is not None:
+            self.writer.close(status, message, repositionings=self.state.repositionings)
+            self.writer = None
+
+    def _guard(self, action, *args):
+        """Run a solver action; on failure leave status "failed" in the results."""
+        try:
+            return action(*args)
+        except SolverError as exc:
+            if exc.time is None:
+                exc.time = self.time
+            self.close("failed", exc.describe())
+            raise
+        except BaseException:
+            self.close("failed", "interrupted")
+            raise
+
+    def _output(self, result):
+        n = len(self.grid) - 1
+        if self.writer is not None and (self.k % self.model.analysis.output_every == 0
+                                        or self.k == n):
+            self.writer.append(self.record(self.time, result), self.state.to_dict())
+        for hook in self.hooks:
+            hook(self, result)
+
+    # -- output
+    def node_quaternions(self, beam):
+        nodes = self.mesh.beams[beam]
+        return np.array([quat_mul(self.state.qR[r], q0) for r, q0 in zip(nodes.slot_r, nodes.q0)])
+
+    def record(self, t, newton):
+        """One output step in the results layout (docs/results.md)."""
+        m, s, eq = self.mesh, self.state, self.equations
+        ip = m.inertia
+        Z, V = s.Z, s.V
+        dynamic = self.integrator is not None
+        v = s.v if dynamic else np.zeros_like(s.d)
+        w = np.einsum("rij,rj->ri", quats_to_matrices(s.qR), s.WR)  # spatial w at the slots
+        elastic = eq["elastic"]
+        out = {"time": t, "frame/position": Z, "frame/velocity": V,
+               "energy/strain": elastic.energy,
+               "energy/potential": eq["gravity"].potential if "gravity" in eq else 0.0,
+               "solver/iterations": newton.iterations, "solver/residual": newton.residual}
+        # kinetic energy and momenta by the inertia quadrature
+        mass = ip.weight * ip.rhoA
+        x = Z + np.einsum("pi,pij->pj", ip.N, s.d[ip.slot_t])
+        xdot = V + np.einsum("pi,pij->pj", ip.N, v[ip.slot_t])
+        JW = np.einsum("pij,pj->pi", ip.J, s.WI)
+        out["energy/kinetic"] = 0.5 * float(mass @ np.einsum("pi,pi->p", xdot, xdot)
+                                            + ip.weight @ np.einsum("pi,pi->p", s.WI, JW))
+        out["momentum/linear"] = mass @ xdot
+        out["momentum/angular"] = mass @ np.cross(x, xdot) + ip.weight @ np.einsum(
+            "pij,pj->pi", quats_to_matrices(s.qI), JW)
+        for name, nodes in m.beams.items():
+            d = s.d[nodes.slot_t]
+            out[f"beams/{name}/position"] = Z + d
+            out[f"beams/{name}/relative_position"] = d
+            out[f"beams/{name}/rotation"] = self.node_quaternions(name)
+            out[f"beams/{name}/velocity"] = V + v[nodes.slot_t]
+            out[f"beams/{name}/angular_velocity"] = w[nodes.slot_r]
+            out[f"beams/{name}/strain"] = elastic.strain[nodes.elements]
+            out[f"beams/{name}/stress"] = elastic.stress[nodes.elements]
+        for name, slot in m.points.items():
+            out[f"points/{name}/position"] = Z + s.d[slot]
+            out[f"points/{name}/relative_position"] = s.d[slot]
+        return out
+
+
+def simulate(model, output=None, progress=None, resume=False):
+    """Run the model's analysis; write results to `output` (HDF5) if given. With `resume`,
+    continue the run in `output` from its last complete step (same model text required).
+
+    `progress(k, n, t, result)` is called after every grid step k of n. Returns the
+    :class:`Simulation` in its final state. Raises SolverError when a step fails (the results
+    file then holds every earlier step, status "failed")."""
+    hooks = [] if progress is None else [
+        lambda sim, result: progress(sim.k, len(sim.grid) - 1, sim.time, result)]
+    return Simulation(model, output=output, resume=resume, hooks=hooks).run()

@@ -1,0 +1,111 @@
+"""The state of a run: every quantity that a step changes, as flat arrays (theory §12).
+
+A State holds the trial configuration (nodal positions and rotations, the stiffness- and
+inertia-point state of the incremental update, the joints' multipliers), the committed
+quantities of the last step t_n that the integrator needs (positions, rotations, velocities,
+accelerations and the scheme's acceleration-like variables), the floating frame, and the few
+scalars of step control. Integrators and solvers change it in place; the checkpoint of a results
+file is ``to_dict()``, and ``from_dict()`` restores it exactly.
+"""
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])  # the unit quaternion, x y z w
+
+
+@dataclass
+class State:
+    # trial configuration (the Newton unknowns and what the update carries with them)
+    d: np.ndarray  # (n_trans, 3) positions of the translation slots (relative to the frame)
+    qR: np.ndarray  # (n_rot, 4) rotation of each rotation slot from the reference
+    qP: np.ndarray  # (ne, 4) rotation at each stiffness point (incremental update)
+    KP: np.ndarray  # (ne, 3) material curvature at each stiffness point
+    qI: np.ndarray  # (ni, 4) rotation at each inertia point
+    lam: np.ndarray  # (n_lambda,) Lagrange multipliers of the joints
+    # committed state at t_n: nodal d, v, scheme variable a, acceleration acc; rotations Λ, W,
+    # a, A (material) at the inertia points (I) and at the rotation slots (R)
+    d_n: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    acc: np.ndarray
+    qI_n: np.ndarray
+    WI: np.ndarray
+    aI: np.ndarray
+    AI: np.ndarray
+    qR_n: np.ndarray
+    WR: np.ndarray
+    aR: np.ndarray
+    AR: np.ndarray
+    # material strain at the stiffness points at t_n, its rate and scheme variable (damping)
+    strain_n: np.ndarray  # (ne, 6)
+    strain_rate: np.ndarray
+    strain_a: np.ndarray
+    # floating frame: origin Z, velocity Ż, and the non-gravitational Z̈ of the step
+    Z: np.ndarray
+    V: np.ndarray
+    frame_acceleration: np.ndarray
+    # predictor: mean rotation increments of the last two steps, and how many are stored
+    rotation_history: np.ndarray  # (2, 3)
+    rotation_count: int = 0
+    step: float = 0.0  # current (sub-)step size after a cut-back; 0: the grid step
+    repositionings: int = 0
+
+    @classmethod
+    def reference(cls, mesh):
+        """The reference configuration at rest, frame at the origin."""
+        ne, ni, nr = mesh.n_elements, len(mesh.inertia), mesh.n_rot
+        zeros = np.zeros
+        return cls(
+            d=mesh.X.copy(), qR=np.tile(IDENTITY, (nr, 1)), qP=mesh.q0_mid.copy(),
+            KP=mesh.kappa0.copy(), qI=mesh.inertia.q0.copy(), lam=zeros(mesh.n_lambda),
+            d_n=mesh.X.copy(), v=zeros((mesh.n_trans, 3)), a=zeros((mesh.n_trans, 3)),
+            acc=zeros((mesh.n_trans, 3)), qI_n=mesh.inertia.q0.copy(), WI=zeros((ni, 3)),
+            aI=zeros((ni, 3)), AI=zeros((ni, 3)), qR_n=np.tile(IDENTITY, (nr, 1)),
+            WR=zeros((nr, 3)), aR=zeros((nr, 3)), AR=zeros((nr, 3)),
+            strain_n=zeros((ne, 6)), strain_rate=zeros((ne, 6)), strain_a=zeros((ne, 6)),
+            Z=zeros(3), V=zeros(3), frame_acceleration=zeros(3),
+            rotation_history=zeros((2, 3)))
+
+    CONFIGURATION = ("d", "qR", "qP", "KP", "qI", "lam")
+
+    def configuration(self):
+        """A copy of the trial configuration (to restore after a finite-difference probe)."""
+        return {k: getattr(self, k).copy() for k in self.CONFIGURATION}
+
+    def restore_configuration(self, saved):
+        for k, value in saved.items():
+            getattr(self, k)[...] = value
+
+    def to_dict(self):
+        """Every non-empty field as an array (scalars as 0-d arrays): the checkpoint."""
+        out = {f.name: np.array(getattr(self, f.name), copy=True) for f in fields(self)}
+        return {k: v for k, v in out.items() if v.size}
+
+    def load(self, data):
+        """Take the values of a checkpoint (fields left out of it are empty arrays)."""
+        for f in fields(self):
+            current = getattr(self, f.name)
+            if f.name not in data:
+                if np.size(current):
+                    raise KeyError(f"the checkpoint has no {f.name!r}")
+                continue
+            value = np.asarray(data[f.name])
+            if isinstance(current, np.ndarray):
+                current[...] = value
+            else:
+                setattr(self, f.name, type(current)(value.item()))
+
+    def copy(self):
+        return State(**{f.name: np.copy(v) if isinstance(v := getattr(self, f.name), np.ndarray)
+                        else v for f in fields(self)})
+
+    def assign(self, other):
+        """Take every value of `other` (same shapes), keeping this object's arrays."""
+        for f in fields(self):
+            value = getattr(other, f.name)
+            if isinstance(value, np.ndarray):
+                getattr(self, f.name)[...] = value
+            else:
+                setattr(self, f.name, value)
