@@ -9,7 +9,9 @@ import h5py
 import numpy as np
 import pytest
 
+from flexsat import load_model
 from flexsat.cli import main
+from flexsat.mesh import build_mesh
 
 from fingerprint import STORE, fingerprint
 from helpers import EXAMPLES
@@ -59,16 +61,26 @@ def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
         for point in f["points"]:
             assert f["points"][point]["position"].shape == (nt, 3)
     # the results of the core before its redesign (tests/fingerprint.py), to 1e-10 of the scale
-    # of each dataset; the final Newton residuals are round-off and left out
+    # of each dataset. Strains are measured from positions and rotations of order 1, so they
+    # carry an absolute round-off of a few ε whatever their size: a stiff satellite's tidal
+    # strain (2e-10) has no ten correct digits to compare. The final Newton residuals are
+    # round-off too and left out.
     stored = [k for k in FINGERPRINTS.files if k.startswith(f"{name}:")
               and not k.endswith("solver/residual")]
     assert stored
+    mesh = build_mesh(load_model(model))
+    strain_floor = 64 * np.finfo(float).eps
+    stress = max(np.abs(FINGERPRINTS[k]).max() for k in stored if k.endswith("/stress"))
     now = fingerprint(tmp_path / f"{name}.h5")
     for key in stored:
         reference = FINGERPRINTS[key]
-        value = now[key.split(":", 1)[1]]
+        dataset = key.split(":", 1)[1]
+        value = now[dataset]
         scale = max(np.abs(reference).max(), 1e-300)
-        assert np.abs(value - reference).max() <= 1e-10 * scale, key
+        floor = {"strain": strain_floor, "stress": strain_floor * mesh.C.max(),
+                 "energy/strain": strain_floor * stress * mesh.length.sum()
+                 }.get(dataset.rsplit("/", 1)[-1] if "beams/" in dataset else dataset, 0.0)
+        assert np.abs(value - reference).max() <= 1e-10 * scale + floor, key
 
 
 def test_rollup_example_closes_the_circle(tmp_path):

@@ -264,8 +264,30 @@ def tangent_transpose_apply(theta, v):
 
 
 def quats_to_matrices(q):
-    """(n, 4) quaternions to (n, 3, 3) matrices."""
-    return np.array([quat_to_matrix(qi) for qi in q]).reshape(-1, 3, 3)
+    """(n, 4) quaternions to (n, 3, 3) matrices, vectorized: (w² − v·v) 1 + 2 v⊗v + 2 w v^."""
+    q = np.asarray(q, float).reshape(-1, 4)
+    v, w = q[:, :3], q[:, 3]
+    R = 2.0 * v[:, :, None] * v[:, None, :]
+    diag = w * w - (v[:, 0] ** 2 + v[:, 1] ** 2 + v[:, 2] ** 2)  # as quat_to_matrix, bitwise
+    R[:, 0, 0] += diag
+    R[:, 1, 1] += diag
+    R[:, 2, 2] += diag
+    tw = 2.0 * w
+    R[:, 0, 1] -= tw * v[:, 2]
+    R[:, 1, 0] += tw * v[:, 2]
+    R[:, 0, 2] += tw * v[:, 1]
+    R[:, 2, 0] -= tw * v[:, 1]
+    R[:, 1, 2] -= tw * v[:, 0]
+    R[:, 2, 1] += tw * v[:, 0]
+    return R
+
+
+def quats_mul(p, q):
+    """Products p∘q of (n, 4) quaternion arrays, as quat_mul."""
+    pv, pw = p[..., :3], p[..., 3:]
+    qv, qw = q[..., :3], q[..., 3:]
+    return np.concatenate([pw * qv + qw * pv + np.cross(pv, qv),
+                           pw * qw - np.sum(pv * qv, axis=-1, keepdims=True)], axis=-1)
 
 
 AXIS_E3_TOL = 1.0e-6  # rad: a beam this close to e3 takes e1 as its default t1

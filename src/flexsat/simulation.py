@@ -16,7 +16,7 @@ from .integrators import make_integrator
 from .mesh import build_mesh
 from .model import Model, load_model
 from .results import ResultsWriter
-from .rotations import quat_mul, quats_to_matrices
+from .rotations import quats_mul, quats_to_matrices
 from .solvers.dynamic import DynamicSolver
 from .solvers.static import StaticSolver
 from .solvers.stepping import interval, time_grid
@@ -113,13 +113,13 @@ class Simulation:
     # -- output
     def node_quaternions(self, beam):
         nodes = self.mesh.beams[beam]
-        return np.array([quat_mul(self.state.qR[r], q0) for r, q0 in zip(nodes.slot_r, nodes.q0)])
+        return quats_mul(self.state.qR[nodes.slot_r], nodes.q0)
 
     def record(self, t, newton):
         """One output step in the results layout (docs/results.md)."""
         m, s, eq = self.mesh, self.state, self.equations
         ip = m.inertia
-        Z, V = s.Z, s.V
+        Z, V = s.Z.copy(), s.V.copy()  # the State's arrays change in place: a record copies
         dynamic = self.integrator is not None
         v = s.v if dynamic else np.zeros_like(s.d)
         w = np.einsum("rij,rj->ri", quats_to_matrices(s.qR), s.WR)  # spatial w at the slots
@@ -149,7 +149,7 @@ class Simulation:
             out[f"beams/{name}/stress"] = elastic.stress[nodes.elements]
         for name, slot in m.points.items():
             out[f"points/{name}/position"] = Z + s.d[slot]
-            out[f"points/{name}/relative_position"] = s.d[slot]
+            out[f"points/{name}/relative_position"] = s.d[slot].copy()
         return out
 
 

@@ -14,8 +14,8 @@ rotation slots carry the same kinematics for output.
 import numpy as np
 from numba import njit
 
-from ..rotations import (cross, hat, quat_conj, quat_log, quat_mul, quat_to_matrix,
-                        quats_to_matrices, tangent_inv)
+from ..rotations import (cross, hat, quat_conj, quat_log, quat_mul, quat_to_matrix_into,
+                         quats_to_matrices, tangent_inv)
 
 
 def generalized_alpha(rho_inf):
@@ -41,22 +41,96 @@ def material_kinematics(qn, q, Wn, an, h, beta, gamma, W, a):
 
 
 @njit(cache=True)
-def rotational_inertia(qn, q, W, A, J, weight, N, c_acc, c_vel, res, tan):
-    """Inertia moment w Λ(JA + W × JW) at each point, shared out by N_I (res (n, 2, 3)), and
-    its tangent w N_I N_J 𝓜_rot (tan (n, 2, 2, 3, 3)): eq. A.2b with ∂A/∂Θ = c_acc and
-    ∂W/∂Θ = c_vel (Newmark: 1/(βh²), γ/(βh))."""
-    for p in range(q.shape[0]):
-        Lam_n = quat_to_matrix(qn[p])
-        Lam = quat_to_matrix(q[p])
-        theta = quat_log(quat_mul(quat_conj(qn[p]), q[p]))
-        JW = J[p] @ W[p]
-        f = Lam @ (J[p] @ A[p] + cross(W[p], JW))
-        Minc = Lam @ (c_acc * J[p] + c_vel * (hat(W[p]) @ J[p] - hat(JW))) @ Lam_n.T
-        Mrot = -hat(f) + Minc @ tangent_inv(Lam_n @ theta)  # A.2b
+def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, slot_r, N, weight,
+                   rhoA, J, n_trans, h, beta, gamma, alpha_m, alpha_f, r, values, acc_node):
+    """Inertia residual and tangent of every inertia point, into r (all DOFs) and values
+    (pattern: translational blocks (n, 2, 2, 3, 3), then rotational ones); returns the
+    largest rotation |Θ| of a point over the step.
+
+    Translational: Σ_J M_IJ (acc_J + Z̈) with M_IJ = w A_ρ N_I N_J, tangent c_acc M_IJ 1
+    (A.1a, A.2a). Rotational: w N_I Λ(JA + W × JW), tangent w N_I N_J 𝓜_rot with
+    𝓜_rot = −hat(f) + Λ(c_acc J + c_vel (hat(W) J − hat(JW))) Λ_n^T T⁻¹(Λ_n Θ) (A.2b), where
+    Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²), W = W_n + h[(1−γ)a_n + γa] (Box 2)
+    and A the true acceleration of the generalized-α relation."""
+    bh2 = beta * h * h
+    c_acc = (1.0 - alpha_m) / ((1.0 - alpha_f) * bh2)
+    c_vel = gamma / (beta * h)
+    for s in range(d.shape[0]):  # nodal accelerations from the closed forms
+        for k in range(3):
+            an = (d[s, k] - d_n[s, k] - h * v[s, k] - h * h * (0.5 - beta) * a[s, k]) / bh2
+            acc_node[s, k] = ((1.0 - alpha_m) * an + alpha_m * a[s, k]
+                              - alpha_f * acc[s, k]) / (1.0 - alpha_f)
+    n_pts = qI.shape[0]
+    Lam = np.empty((3, 3))
+    Lam_n = np.empty((3, 3))
+    Mi = np.empty((3, 3))  # c_acc J + c_vel (hat(W) J − hat(JW))
+    Minc = np.empty((3, 3))
+    T = np.empty((3, 3))
+    tmp = np.empty((3, 3))
+    Mrot = np.empty((3, 3))
+    W = np.empty(3)
+    A = np.empty(3)
+    largest = 0.0
+    for p in range(n_pts):
+        m = weight[p] * rhoA[p]
+        # translational
         for i in range(2):
-            res[p, i] = weight[p] * N[p, i] * f
+            si = slot_t[p, i]
+            for k in range(3):
+                f = 0.0
+                for j in range(2):
+                    f += m * N[p, i] * N[p, j] * (acc_node[slot_t[p, j], k] + frame_acc[k])
+                r[3 * si + k] += f
             for j in range(2):
-                tan[p, i, j] = weight[p] * N[p, i] * N[p, j] * Mrot
+                base = (((p * 2 + i) * 2 + j) * 9)
+                mij = c_acc * m * N[p, i] * N[p, j]
+                for k in range(3):
+                    for l in range(3):
+                        values[base + 3 * k + l] = mij if k == l else 0.0
+        # rotational: material kinematics of the point
+        qn = qI_n[p]
+        q = qI[p]
+        rel = quat_mul(quat_conj(qn), q)
+        theta = quat_log(rel)
+        t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
+        largest = max(largest, t)
+        for k in range(3):
+            ak = (theta[k] - h * WI[p, k] - h * h * (0.5 - beta) * aI[p, k]) / bh2
+            W[k] = WI[p, k] + h * ((1.0 - gamma) * aI[p, k] + gamma * ak)
+            A[k] = ((1.0 - alpha_m) * ak + alpha_m * aI[p, k] - alpha_f * AI[p, k]) / \
+                (1.0 - alpha_f)
+        quat_to_matrix_into(q, Lam)
+        quat_to_matrix_into(qn, Lam_n)
+        Jp = J[p]
+        JW = Jp @ W
+        g = Jp @ A + cross(W, JW)
+        f = Lam @ g
+        hW = hat(W)
+        hJW = hat(JW)
+        for k in range(3):
+            for l in range(3):
+                Mi[k, l] = c_acc * Jp[k, l] + c_vel * ((hW[k, 0] * Jp[0, l] + hW[k, 1] * Jp[1, l]
+                                                        + hW[k, 2] * Jp[2, l]) - hJW[k, l])
+        Minc[...] = Lam @ Mi @ Lam_n.T
+        T[...] = tangent_inv(Lam_n @ theta)
+        tmp[...] = Minc @ T
+        hf = hat(f)
+        for k in range(3):
+            for l in range(3):
+                Mrot[k, l] = tmp[k, l] - hf[k, l]
+        off = 36 * n_pts
+        for i in range(2):
+            dof = 3 * (n_trans + slot_r[p, i])
+            wi = weight[p] * N[p, i]
+            for k in range(3):
+                r[dof + k] += wi * f[k]
+            for j in range(2):
+                base = off + (((p * 2 + i) * 2 + j) * 9)
+                wij = wi * N[p, j]
+                for k in range(3):
+                    for l in range(3):
+                        values[base + 3 * k + l] = wij * Mrot[k, l]
+    return largest
 
 
 class Newmark:
@@ -145,9 +219,7 @@ class NewmarkInertia:
         # translational consistent mass, pattern (n, 2, 2) × 1₃, constant
         self.mass_blocks = (ip.weight * ip.rhoA)[:, None, None] * ip.N[:, :, None] * \
             ip.N[:, None, :]
-        self.W, self.a_trial = np.zeros((len(ip), 3)), np.zeros((len(ip), 3))
-        self.res_rot = np.zeros((len(ip), 2, 3))
-        self.tan_rot = np.zeros((len(ip), 2, 2, 3, 3))
+        self.acc_node = np.zeros((mesh.n_trans, 3))  # scratch: nodal accelerations
         self.operators = {"mass": self.mass_values}
 
     active = True
@@ -169,22 +241,12 @@ class NewmarkInertia:
             values[...] = 0.0
             return 0.0
         ip = m.inertia
-        h, b = ig.h, ig.beta
-        a, _ = ig.rates(s.d, s.d_n, s.v, s.a)
-        acc = ig.acceleration(a, s.a, s.acc)
-        ig.largest_rotation = material_kinematics(s.qI_n, s.qI, s.WI, s.aI, h, b, ig.gamma,
-                                                  self.W, self.a_trial)
-        A = ig.acceleration(self.a_trial, s.aI, s.AI)
-        rotational_inertia(s.qI_n, s.qI, self.W, A, ip.J, ip.weight, ip.N, ig.c_acc,
-                           ig.gamma / (b * h), self.res_rot, self.tan_rot)
-        # translational: Σ_J M_IJ (acc_J + Z̈)   (A.1a, A.2a)
-        force = np.einsum("pij,pjk->pik", self.mass_blocks,
-                          acc[ip.slot_t] + s.frame_acceleration)
-        inertia = np.bincount(self.dofs_t.ravel(), force.ravel(), minlength=m.n_dofs)
-        inertia += np.bincount(self.dofs_r.ravel(), self.res_rot.ravel(), minlength=m.n_dofs)
+        inertia = np.zeros_like(r)
+        ig.largest_rotation = inertia_forces(
+            s.d, s.d_n, s.v, s.a, s.acc, s.qI_n, s.qI, s.WI, s.aI, s.AI, s.frame_acceleration,
+            ip.slot_t, ip.slot_r, ip.N, ip.weight, ip.rhoA, ip.J, m.n_trans, ig.h, ig.beta,
+            ig.gamma, ig.alpha_m, ig.alpha_f, inertia, values, self.acc_node)
         r += inertia
-        trans = self.mass_blocks[:, :, :, None, None] * np.eye(3) * ig.c_acc
-        values[...] = np.concatenate([trans.ravel(), self.tan_rot.ravel()])
         return float(np.linalg.norm(inertia))
 
     def mass_values(self, state, t):

@@ -29,17 +29,19 @@ def rigid_predictor(equations, state, integrator, t, iterations=3):
     shift = mass @ (h * s.v + h * h * (0.5 - b) * s.a) / mass.sum()
     move_rigidly(equations, state, shift, theta)
     free = equations.free
+    modes = np.zeros((m.n_dofs, 6))  # rigid modes: (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄)
+    nt3 = 3 * m.n_trans
+    modes[:nt3, :3] = np.tile(np.eye(3), (m.n_trans, 1))
+    modes[nt3:m.lambda_offset, 3:] = np.tile(np.eye(3), (m.n_rot, 1))
     for _ in range(iterations):
         r, values, _ = equations.assemble(state, t)
         x = s.d - mass @ s.d / mass.sum()
-        modes = np.zeros((m.n_dofs, 6))  # rigid modes: (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄)
-        for k in range(3):
-            modes[np.arange(k, 3 * m.n_trans, 3), k] = 1.0
-            modes[3 * m.n_trans + np.arange(k, 3 * m.n_rot, 3), 3 + k] = 1.0
-            modes[:3 * m.n_trans, 3 + k] = np.cross(np.eye(3)[k], x).ravel()
-        modes = modes[free]
+        spin = modes[:nt3, 3:].reshape(-1, 3, 3)  # θ̄ × x = −hat(x) θ̄
+        spin[:, 0, 1], spin[:, 0, 2], spin[:, 1, 2] = x[:, 2], -x[:, 1], x[:, 0]
+        spin[:, 1, 0], spin[:, 2, 0], spin[:, 2, 1] = -x[:, 2], x[:, 1], -x[:, 0]
+        on_free = modes[free]
         K = equations.matrix(values)
-        y = np.linalg.solve(modes.T @ (K @ modes), -modes.T @ r[free])
+        y = np.linalg.solve(on_free.T @ (K @ on_free), -on_free.T @ r[free])
         move_rigidly(equations, state, y[:3], y[3:])
 
 

@@ -3,6 +3,7 @@
 import numpy as np
 
 from ..elements.rod2 import element_forces
+from .scatter import scatter_add
 
 
 class Elastic:
@@ -15,7 +16,6 @@ class Elastic:
         self.edofs = mesh.element_dofs()
         ne = mesh.n_elements
         self.res = np.zeros((ne, 12))
-        self.tan = np.zeros((ne, 12, 12))
         self.strain = np.zeros((ne, 6))  # (Γ − Γ0, K − K0) at the stiffness points
         self.stress = np.zeros((ne, 6))  # material resultants (N, M)
         self.energy = 0.0
@@ -32,9 +32,10 @@ class Elastic:
     def add(self, state, t, r, values):
         m = self.mesh
         energy = element_forces(state.d, state.qP, state.KP, m.conn_t, m.length, m.gamma0,
-                                m.kappa0, m.C, self.res, self.tan, self.strain, self.stress)
+                                m.kappa0, m.C, self.res, values.reshape(-1, 12, 12),
+                                self.strain, self.stress)
         self.energy = float(energy.sum())
-        internal = np.bincount(self.edofs.ravel(), self.res.ravel(), minlength=m.n_dofs)
+        internal = np.zeros_like(r)
+        scatter_add(internal, self.edofs, self.res)
         r += internal
-        values[...] = self.tan.ravel()
         return float(np.linalg.norm(internal))

@@ -15,6 +15,7 @@ from numba import njit
 
 from ..mesh import GAUSS_W, GAUSS_XI
 from ..rotations import hat, quat_mul, quat_to_matrix
+from .scatter import scatter_add
 
 _GX = GAUSS_XI.copy()  # frozen into the compiled kernels
 _GW = GAUSS_W.copy()
@@ -38,13 +39,20 @@ class LoadSet:
     df_FM: np.ndarray  # (ndf, 6)
 
     def factors(self, t):
-        return np.array([h(t) for h in self.histories])
+        if t != self._factors_at:
+            self._factors_at, self._factors = t, np.array([h(t) for h in self.histories])
+        return self._factors
 
     def __post_init__(self):
         self.fixed_T = self.fixed.T.tocsr()
+        self._factors_at, self._factors = None, None
+        self._fixed_at, self._fixed = None, None
 
     def fixed_vector(self, t):
-        return self.fixed_T @ self.factors(t)
+        """Σ_k h_k(t) F_k, evaluated once per time."""
+        if t != self._fixed_at:
+            self._fixed_at, self._fixed = t, self.fixed_T @ self.factors(t)
+        return self._fixed
 
 
 def _ramp(t):
@@ -121,6 +129,7 @@ class AppliedLoads:
         self.res_df = np.zeros((len(ls.df_elem), 12))
         self.tan_df = np.zeros((len(ls.df_elem), 2, 2, 2, 3, 3))
         self.pf_dofs = np.concatenate([mesh.dofs_t(ls.pf_t), mesh.dofs_r(ls.pf_r)], axis=1)
+        self.df_dofs = self.edofs[ls.df_elem]
 
     @property
     def active(self):
@@ -150,16 +159,16 @@ class AppliedLoads:
                                  self.res_df, self.tan_df)
 
     def add(self, state, t, r, values):
-        m, ls = self.mesh, self.set
+        ls = self.set
         f_ext = ls.fixed_vector(t)
         r -= f_ext
         self._followers(state, t)
-        n = m.n_dofs
         if len(ls.pf_r):
-            r += np.bincount(self.pf_dofs.ravel(), self.res_pf.ravel(), minlength=n)
+            scatter_add(r, self.pf_dofs, self.res_pf)
         if len(ls.df_elem):
-            r += np.bincount(self.edofs[ls.df_elem].ravel(), self.res_df.ravel(), minlength=n)
-        values[...] = np.concatenate([self.tan_pf.ravel(), self.tan_df.ravel()])
+            scatter_add(r, self.df_dofs, self.res_df)
+        values[:self.tan_pf.size] = self.tan_pf.ravel()
+        values[self.tan_pf.size:] = self.tan_df.ravel()
         return float(np.linalg.norm(f_ext))
 
     def resultant(self, state, t):
