@@ -60,4 +60,5 @@ nav:
       - Conventions: conventions.md
   - Design:
       - Architecture: architecture.md
+      - Theory: theory.md
       - Theory notes: theory-notes.md
