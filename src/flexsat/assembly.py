@@ -36,17 +36,25 @@ class Assembler:
         self.indices = (uniq % nf).astype(np.int32)
         self.indptr = np.searchsorted(uniq // nf, np.arange(nf + 1)).astype(np.int32)
         self.shape = (nf, nf)
+        self._work = self.matrix(np.zeros(len(rows)))  # reused by the solver's own products
 
     def matrix(self, values):
-        """The free-free tangent as a CSC matrix."""
+        """The free-free tangent as a new CSC matrix."""
         data = np.bincount(self.position, weights=values[self.keep],
                            minlength=len(self.indices))
         return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
 
+    def work_matrix(self, values):
+        """The tangent in a CSC matrix owned by the assembler (overwritten by the next call):
+        no construction cost inside a Newton iteration."""
+        self._work.data[:] = np.bincount(self.position, weights=values[self.keep],
+                                         minlength=len(self.indices))
+        return self._work
+
     def solve(self, values, rhs):
         """Solve K x = rhs on the free DOFs."""
         try:
-            return splu(self.matrix(values)).solve(rhs)
+            return splu(self.work_matrix(values)).solve(rhs)
         except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
             raise SingularTangent(str(exc)) from None
 

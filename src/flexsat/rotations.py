@@ -247,6 +247,39 @@ def tangent_coefficients(t):
 
 
 @njit(cache=True)
+def matmul3(A, B, out):
+    """out ← A B for 3x3 arrays (out distinct from A and B), without allocating."""
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+
+
+@njit(cache=True)
+def tangent_inv_into(theta, out):
+    """out ← T⁻¹(θ) = 1 − ½ θ^ + d θ^², as tangent_inv, without allocating."""
+    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
+    if t < _SERIES_T:
+        t2 = t * t
+        d = 1.0 / 12.0 + t2 * (
+            1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0))
+        )
+    else:
+        cbar = 0.5 * t / np.tan(0.5 * t)
+        d = (1.0 - cbar) / (t * t)
+    x, y, z = theta[0], theta[1], theta[2]
+    # θ^² = θ ⊗ θ − |θ|² 1
+    out[0, 0] = 1.0 + d * (x * x - t * t)
+    out[1, 1] = 1.0 + d * (y * y - t * t)
+    out[2, 2] = 1.0 + d * (z * z - t * t)
+    out[0, 1] = 0.5 * z + d * x * y
+    out[1, 0] = -0.5 * z + d * y * x
+    out[0, 2] = -0.5 * y + d * x * z
+    out[2, 0] = 0.5 * y + d * z * x
+    out[1, 2] = 0.5 * x + d * y * z
+    out[2, 1] = -0.5 * x + d * z * y
+
+
+@njit(cache=True)
 def cross3(a, b):
     """a × b for 3-tuples (no allocation)."""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])

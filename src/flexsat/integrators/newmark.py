@@ -14,8 +14,8 @@ rotation slots carry the same kinematics for output.
 import numpy as np
 from numba import njit
 
-from ..rotations import (cross, hat, quat_conj, quat_log, quat_mul, quat_to_matrix_into,
-                         quats_to_matrices, tangent_inv)
+from ..rotations import (hat_into, matmul3, quat_conj, quat_log, quat_mul, quat_to_matrix_into,
+                         quats_to_matrices, tangent_inv_into)
 
 
 def generalized_alpha(rho_inf):
@@ -68,8 +68,15 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
     T = np.empty((3, 3))
     tmp = np.empty((3, 3))
     Mrot = np.empty((3, 3))
+    hW = np.empty((3, 3))
+    hJW = np.empty((3, 3))
+    hf = np.empty((3, 3))
     W = np.empty(3)
     A = np.empty(3)
+    JW = np.empty(3)
+    g = np.empty(3)
+    f = np.empty(3)
+    th = np.empty(3)  # Λ_n Θ
     largest = 0.0
     for p in range(n_pts):
         m = weight[p] * rhoA[p]
@@ -77,10 +84,10 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
         for i in range(2):
             si = slot_t[p, i]
             for k in range(3):
-                f = 0.0
+                force = 0.0
                 for j in range(2):
-                    f += m * N[p, i] * N[p, j] * (acc_node[slot_t[p, j], k] + frame_acc[k])
-                r[3 * si + k] += f
+                    force += m * N[p, i] * N[p, j] * (acc_node[slot_t[p, j], k] + frame_acc[k])
+                r[3 * si + k] += force
             for j in range(2):
                 base = (((p * 2 + i) * 2 + j) * 9)
                 mij = c_acc * m * N[p, i] * N[p, j]
@@ -90,8 +97,7 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
         # rotational: material kinematics of the point
         qn = qI_n[p]
         q = qI[p]
-        rel = quat_mul(quat_conj(qn), q)
-        theta = quat_log(rel)
+        theta = quat_log(quat_mul(quat_conj(qn), q))
         t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
         largest = max(largest, t)
         for k in range(3):
@@ -102,19 +108,29 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
         quat_to_matrix_into(q, Lam)
         quat_to_matrix_into(qn, Lam_n)
         Jp = J[p]
-        JW = Jp @ W
-        g = Jp @ A + cross(W, JW)
-        f = Lam @ g
-        hW = hat(W)
-        hJW = hat(JW)
+        for k in range(3):
+            JW[k] = Jp[k, 0] * W[0] + Jp[k, 1] * W[1] + Jp[k, 2] * W[2]
+            g[k] = Jp[k, 0] * A[0] + Jp[k, 1] * A[1] + Jp[k, 2] * A[2]
+        g[0] += W[1] * JW[2] - W[2] * JW[1]  # g = JA + W × JW
+        g[1] += W[2] * JW[0] - W[0] * JW[2]
+        g[2] += W[0] * JW[1] - W[1] * JW[0]
+        for k in range(3):
+            f[k] = Lam[k, 0] * g[0] + Lam[k, 1] * g[1] + Lam[k, 2] * g[2]
+            th[k] = Lam_n[k, 0] * theta[0] + Lam_n[k, 1] * theta[1] + Lam_n[k, 2] * theta[2]
+        hat_into(W, hW)
+        hat_into(JW, hJW)
         for k in range(3):
             for l in range(3):
                 Mi[k, l] = c_acc * Jp[k, l] + c_vel * ((hW[k, 0] * Jp[0, l] + hW[k, 1] * Jp[1, l]
                                                         + hW[k, 2] * Jp[2, l]) - hJW[k, l])
-        Minc[...] = Lam @ Mi @ Lam_n.T
-        T[...] = tangent_inv(Lam_n @ theta)
-        tmp[...] = Minc @ T
-        hf = hat(f)
+        matmul3(Lam, Mi, tmp)
+        for k in range(3):  # Minc = Λ Mi Λ_n^T
+            for l in range(3):
+                Minc[k, l] = tmp[k, 0] * Lam_n[l, 0] + tmp[k, 1] * Lam_n[l, 1] + \
+                    tmp[k, 2] * Lam_n[l, 2]
+        tangent_inv_into(th, T)
+        matmul3(Minc, T, tmp)
+        hat_into(f, hf)
         for k in range(3):
             for l in range(3):
                 Mrot[k, l] = tmp[k, l] - hf[k, l]

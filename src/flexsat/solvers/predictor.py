@@ -40,7 +40,7 @@ def rigid_predictor(equations, state, integrator, t, iterations=3):
         spin[:, 0, 1], spin[:, 0, 2], spin[:, 1, 2] = x[:, 2], -x[:, 1], x[:, 0]
         spin[:, 1, 0], spin[:, 2, 0], spin[:, 2, 1] = -x[:, 2], x[:, 1], -x[:, 0]
         on_free = modes[free]
-        K = equations.matrix(values)
+        K = equations.assembler.work_matrix(values)
         y = np.linalg.solve(on_free.T @ (K @ on_free), -on_free.T @ r[free])
         move_rigidly(equations, state, y[:3], y[3:])
 
