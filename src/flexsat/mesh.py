@@ -1,4 +1,4 @@
-"""Model → nodes, 2-node elements, reference triads and the DOF map (THEORY §1.1, §4.7, §6).
+"""Model → nodes, 2-node elements, reference triads and the DOF map (theory §2.6, §5, §13.1).
 
 Every beam node points to a *translation slot* (3 DOFs) and a *rotation slot* (3 DOFs). Beam
 ends that meet at a point share both slots (rigid joint) unless a hinge gives each end its own
@@ -30,7 +30,7 @@ class BeamNodes:
 
 @dataclass
 class InertiaPoints:
-    """Points that carry mass and a rotation (THEORY §4.7): the inertia quadrature points of
+    """Points that carry mass and a rotation (theory §5.2): the inertia quadrature points of
     every element (element e owns points g·e … g·e + g − 1, g = len(GAUSS_XI)) followed by the
     concentrated masses."""
 

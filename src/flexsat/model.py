@@ -1,4 +1,4 @@
-"""The model: a validated, typed description of a flexsat problem (MODEL_FORMAT.md §1).
+"""The model: a validated, typed description of a flexsat problem (docs/model-format.md).
 
 This is the one place that knows the file format. ``SCHEMA`` declares every key the reader
 accepts, with its type and meaning; the reader, the checks and the generated reference all use
@@ -177,7 +177,7 @@ SCHEMA = {
                      choices=("inertial", "floating")),
         "t_end": Key("float", "Final time (dynamic).", positive=True),
         "dt": Key("float", "Time step (dynamic).", positive=True),
-        "integrator": Key("choice", "Time integrator: the seed's Newmark on SO(3) (Box 2), or "
+        "integrator": Key("choice", "Time integrator: the seed's Newmark on SO(3) (theory §8.1) or "
                           "its Lie-group generalized-alpha extension (second order, damps the "
                           "unresolved high frequencies).", default="newmark",
                           choices=("newmark", "generalized-alpha")),

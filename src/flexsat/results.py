@@ -1,4 +1,4 @@
-"""Results file, HDF5 format version 1 (MODEL_FORMAT.md §3): writer and reader.
+"""Results file, HDF5 format version 1 (docs/results.md): writer and reader.
 
 The writer appends each output step to resizable datasets and flushes the file, so that every
 complete step can be read while the run goes on. ``/`` carries ``status`` = running, complete or

@@ -1,4 +1,4 @@
-"""Finite rotations on SO(3) (THEORY §1): hat map, exponential, logarithm, tangent map T.
+"""Finite rotations on SO(3) (theory §2): hat map, exponential, logarithm, tangent map T.
 
 Quaternions are stored **scalar-last**, ``q = (x, y, z, w)``, the order of
 ``scipy.spatial.transform.Rotation`` and of the results file. All functions are Numba-compiled
@@ -8,13 +8,13 @@ because they run inside the element and update loops.
 import numpy as np
 from numba import njit
 
-_SERIES_EXP = 1.0e-4  # below: series for sinc(θ/2) (THEORY §1.3)
-_SERIES_T = 0.1  # below: series for c(θ) and d(θ) (THEORY §1.5)
+_SERIES_EXP = 1.0e-4  # below: series for sinc(θ/2) (theory (2.4))
+_SERIES_T = 0.1  # below: series for c(θ) and d(θ) (theory (2.11))
 
 
 @njit(cache=True)
 def hat(v):
-    """Skew matrix with hat(v) @ h = v × h (eq. 2.2)."""
+    """Skew matrix with hat(v) @ h = v × h (theory (2.1))."""
     m = np.zeros((3, 3))
     m[0, 1] = -v[2]
     m[0, 2] = v[1]
@@ -40,7 +40,7 @@ def cross(a, b):
 
 @njit(cache=True)
 def _sinc_half(t):
-    """s = sin(θ/2)/(θ/2), free of cancellation (THEORY §1.3)."""
+    """s = sin(θ/2)/(θ/2), free of cancellation (theory (2.4))."""
     if t < _SERIES_EXP:
         t2 = t * t
         return 1.0 - t2 / 24.0 + t2 * t2 / 1920.0
@@ -49,7 +49,7 @@ def _sinc_half(t):
 
 @njit(cache=True)
 def expm(theta):
-    """Rodrigues formula exp[θ^] (eq. 2.3) in the cancellation-free form of §1.3."""
+    """Rodrigues formula exp[θ^] (theory (2.3)) in the cancellation-free form (2.4)."""
     t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
     s = _sinc_half(t)
     h = hat(theta)
@@ -58,7 +58,7 @@ def expm(theta):
 
 @njit(cache=True)
 def quat_exp(theta):
-    """Unit quaternion of exp[θ^]: w = cos(θ/2), xyz = s θ / 2 (THEORY §1.6)."""
+    """Unit quaternion of exp[θ^]: w = cos(θ/2), xyz = s θ / 2 (theory (2.13))."""
     t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
     s = 0.5 * _sinc_half(t)
     return np.array([s * theta[0], s * theta[1], s * theta[2], np.cos(0.5 * t)])
@@ -66,7 +66,7 @@ def quat_exp(theta):
 
 @njit(cache=True)
 def quat_log(q):
-    """Principal rotation vector of q, |θ| ≤ π, robust near π (THEORY §1.4)."""
+    """Principal rotation vector of q, |θ| ≤ π, robust near π (theory (2.5))."""
     x, y, z, w = q[0], q[1], q[2], q[3]
     if w < 0.0:
         x, y, z, w = -x, -y, -z, -w
@@ -105,7 +105,7 @@ def quat_normalize(q):
 
 @njit(cache=True)
 def quat_to_matrix(q):
-    """Λ(q) = (w² − v·v) 1 + 2 v⊗v + 2 w v^ (THEORY §1.6)."""
+    """Λ(q) = (w² − v·v) 1 + 2 v⊗v + 2 w v^ (theory (2.12))."""
     v = q[:3]
     w = q[3]
     m = (w * w - (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)) * np.eye(3) + 2.0 * w * hat(v)
@@ -117,7 +117,7 @@ def quat_to_matrix(q):
 
 @njit(cache=True)
 def matrix_to_quat(m):
-    """Shepperd's method: pivot on the largest of tr Λ, Λ11, Λ22, Λ33 (THEORY §1.6)."""
+    """Shepperd's method: pivot on the largest of tr Λ, Λ11, Λ22, Λ33 (theory (2.16))."""
     tr = m[0, 0] + m[1, 1] + m[2, 2]
     k = 0
     big = tr
@@ -146,7 +146,7 @@ def matrix_to_quat(m):
 
 @njit(cache=True)
 def tangent(theta):
-    """T(θ) = 1 + b θ^ + c θ^², the spatial differential of exp (THEORY §1.5)."""
+    """T(θ) = 1 + b θ^ + c θ^², the spatial differential of exp (theory (2.6), (2.7))."""
     b, c = tangent_coefficients(np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2))
     h = hat(theta)
     return np.eye(3) + b * h + c * (h @ h)
@@ -154,7 +154,7 @@ def tangent(theta):
 
 @njit(cache=True)
 def tangent_inv(theta):
-    """T⁻¹(θ) = 1 − ½ θ^ + d θ^² (THEORY §1.5; the seed's 'T' of eq. A.2d)."""
+    """T⁻¹(θ) = 1 − ½ θ^ + d θ^² (theory (2.9); the seed's Appendix calls it T)."""
     t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
     if t < _SERIES_T:
         t2 = t * t
@@ -170,7 +170,7 @@ def tangent_inv(theta):
 
 @njit(cache=True)
 def rotate_quat(dtheta, q):
-    """Spatial update exp[Δθ^] Λ as a quaternion, renormalized (THEORY §1.6)."""
+    """Spatial update exp[Δθ^] Λ as a quaternion, renormalized (theory (2.15))."""
     return quat_normalize(quat_mul(quat_exp(dtheta), q))
 
 
@@ -182,7 +182,7 @@ def rotate_quat(dtheta, q):
 
 @njit(cache=True)
 def hat_into(v, out):
-    """out ← hat(v) (eq. 2.2), without allocating."""
+    """out ← hat(v) (theory (2.1)), without allocating."""
     out[0, 0] = 0.0
     out[0, 1] = -v[2]
     out[0, 2] = v[1]
@@ -196,7 +196,7 @@ def hat_into(v, out):
 
 @njit(cache=True)
 def quat_to_matrix_into(q, out):
-    """out ← Λ(q) = (w² − v·v) 1 + 2 v⊗v + 2 w v^ (THEORY §1.6), as quat_to_matrix."""
+    """out ← Λ(q) = (w² − v·v) 1 + 2 v⊗v + 2 w v^ (theory (2.12)), as quat_to_matrix."""
     x, y, z, w = q[0], q[1], q[2], q[3]
     a = w * w - (x * x + y * y + z * z)
     tw = 2.0 * w
@@ -214,7 +214,7 @@ def quat_to_matrix_into(q, out):
 @njit(cache=True)
 def rotate_quat_inplace(q, tx, ty, tz):
     """q ← exp[Δθ^] q, renormalized, with Δθ = (tx, ty, tz): rotate_quat without temporaries
-    (quat_exp, quat_mul and quat_normalize written out, THEORY §1.3, §1.6)."""
+    (quat_exp, quat_mul and quat_normalize written out, theory (2.4), (2.13)–(2.15))."""
     t = np.sqrt(tx * tx + ty * ty + tz * tz)
     s = 0.5 * _sinc_half(t)
     px, py, pz, pw = s * tx, s * ty, s * tz, np.cos(0.5 * t)  # quaternion of exp[Δθ^]
@@ -233,7 +233,7 @@ def rotate_quat_inplace(q, tx, ty, tz):
 @njit(cache=True)
 def tangent_coefficients(t):
     """b = s²/2 and c = (θ − sin θ)/θ³ of T(θ) = 1 + b θ^ + c θ^² at t = |θ|, with the
-    series of THEORY §1.5 below |θ| = 0.1."""
+    series of theory (2.11) below |θ| = 0.1."""
     s = _sinc_half(t)
     b = 0.5 * s * s
     if t < _SERIES_T:
@@ -287,7 +287,7 @@ def cross3(a, b):
 
 @njit(cache=True)
 def tangent_transpose_apply(theta, v):
-    """T(θ)^T v = v − b θ × v + c θ × (θ × v) for 3-tuples, without forming T (THEORY §1.5)."""
+    """T(θ)^T v = v − b θ × v + c θ × (θ × v) for 3-tuples, without forming T (theory (2.6))."""
     b, c = tangent_coefficients(np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2))
     tv = cross3(theta, v)
     ttv = cross3(theta, tv)

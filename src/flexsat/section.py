@@ -1,4 +1,4 @@
-"""Cross-section law (THEORY §2.2–2.3): elastic moduli C and section inertia J.
+"""Cross-section law (theory §3.3, §3.4): elastic moduli C and section inertia J.
 
 A section is given either by its stiffnesses (:class:`Section` directly) or by a material and a
 shape (:meth:`Section.from_material` with a :class:`Geometry` from :func:`rectangle`,
@@ -46,12 +46,12 @@ class Section:
 
     @property
     def C(self):
-        """C = diag(GA1, GA2, EA, EI1, EI2, GJ), eq. 2.5."""
+        """C = diag(GA1, GA2, EA, EI1, EI2, GJ), theory (3.8)."""
         return np.array([self.GA1, self.GA2, self.EA, self.EI1, self.EI2, self.GJ], dtype=float)
 
     @property
     def J(self):
-        """Diagonal of the material section inertia J per unit length, eq. 2.6."""
+        """Diagonal of the material section inertia J per unit length, theory (3.11)."""
         j3 = self.rhoJ1 + self.rhoJ2 if self.rhoJ3 is None else self.rhoJ3
         return np.array([self.rhoJ1, self.rhoJ2, j3], dtype=float)
 
