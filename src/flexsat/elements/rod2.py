@@ -1,11 +1,12 @@
-"""The 2-node geometrically exact rod element (THEORY §4.7–4.11), Simo–Vu-Quoc update (R1).
+"""The 2-node geometrically exact rod element (theory §5, §6), Simo–Vu-Quoc update (R1).
 
 The element is declared by its nodes and its two quadrature rules (``NODES``,
 ``STIFFNESS_RULE``, ``INERTIA_RULE``); the mesh, the inertia and the distributed loads read them
 from here. Stiffness terms use one-point Gauss integration at the element midpoint (no shear
-locking, exact pure bending). The stiffness point stores its rotation Λ_P and material curvature K_P,
-updated incrementally from interpolated spatial increments (THEORY §4.5), for which the
-tangent S + G of eqs. A.3–A.4 is the exact linearization. Element DOF order: (u1, θ1, u2, θ2).
+locking, exact pure bending). The stiffness point stores its rotation Λ_P and material
+curvature K_P, updated incrementally from interpolated spatial increments (theory §5.5), for which
+the tangent S + G of theory (6.3)–(6.6) is the exact linearization. Element DOF order:
+(u1, θ1, u2, θ2).
 
 Both kernels run once per Newton iteration over all elements, so they work on scalars and on
 small scratch arrays allocated once per call: nothing is allocated inside the element loop.
@@ -29,10 +30,10 @@ _N_MID = 0.5
 
 @njit(cache=True)
 def element_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, res, tan, strain, stress):
-    """Internal force P_I (A.1a, stiffness part), tangent S + G (A.3, A.4) per element.
+    """Internal force P_I (theory (5.8)), tangent S + G (theory (6.3), (6.4)) per element.
 
     Writes res (ne, 12), tan (ne, 12, 12), strain (ne, 6) = (Γ − Γ0, K − K0) and
-    stress (ne, 6) = material resultants (N, M) = C (Γ − Γ0, K − K0) (eq. 2.4); returns the
+    stress (ne, 6) = material resultants (N, M) = C (Γ − Γ0, K − K0) (theory (5.7)); returns the
     strain energy of each element.
     """
     ne = length.shape[0]
@@ -54,7 +55,7 @@ def element_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, res, tan, strai
 @njit(cache=True)
 def midpoint_strains(e, d, qP, KP, conn_t, length, gamma0, kappa0, Lam, dphi, strain):
     """Λ_P, φ' and the material strains (Γ − Γ0, K − K0) of element e at its stiffness point,
-    Γ = Λ^T φ' − E3 (Box 1), K = K_P; into Lam, dphi, strain (6,)."""
+    Γ = Λ^T φ' − E3, K = K_P (theory (5.6)); into Lam, dphi, strain (6,)."""
     Le = length[e]
     t0 = conn_t[e, 0]
     t1 = conn_t[e, 1]
@@ -72,11 +73,13 @@ def midpoint_strains(e, d, qP, KP, conn_t, length, gamma0, kappa0, Lam, dphi, st
 @njit(cache=True)
 def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
     """Nodal forces L_e B^T [n; m] of material resultants S = (N, M) at the stiffness point and
-    their tangent for resultants whose material stiffness is diag(Cm): S + G (A.3, A.4).
+    their tangent for resultants whose material stiffness is diag(Cm): S + G (theory (6.3),
+    (6.4)); for the damping resultants, the damping part of theory (15.9).
 
     The 12x12 tangent is written block by block, in closed form, instead of multiplying the
-    sparse 6x12 B and 9x12 Ψ. With c_n = Λ C_N Λ^T, c_m = Λ C_M Λ^T (the blocks of c, A.3), the
-    6x6 block of nodes I, J of L_e (B_I^T c B_J + Ψ_I^T 𝔹 Ψ_J) (A.1b, A.3, A.4a–c) is L_e times
+    sparse 6x12 B and 9x12 Ψ. With c_n = Λ C_N Λ^T, c_m = Λ C_M Λ^T (the blocks of c, theory
+    (3.10)), the 6x6 block of nodes I, J of L_e (B_I^T c B_J + Ψ_I^T 𝔹 Ψ_J) (theory (6.2)–(6.6))
+    is L_e times (theory (6.7))
 
         uu:  N_I' N_J' c_n
         uθ:  N_I' N_J (c_n hat(φ') − hat(n))
@@ -100,7 +103,7 @@ def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
             n[i] += Lam[i, k] * S[k]
             m[i] += Lam[i, k] * S[3 + k]
 
-    # residual L_e B_I^T [n; m] = L_e [N_I' n; N_I' m − N_I φ' × n]   (A.1a, A.1b)
+    # residual L_e B_I^T [n; m] = L_e [N_I' n; N_I' m − N_I φ' × n]   (theory (5.8))
     pxn0 = dphi[1] * n[2] - dphi[2] * n[1]
     pxn1 = dphi[2] * n[0] - dphi[0] * n[2]
     pxn2 = dphi[0] * n[1] - dphi[1] * n[0]
@@ -112,7 +115,7 @@ def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
         res[6 * i + 4] = Le * (dN[i] * m[1] - N_I * pxn1)
         res[6 * i + 5] = Le * (dN[i] * m[2] - N_I * pxn2)
 
-    # spatial elasticities c_n = Λ C_N Λ^T, c_m = Λ C_M Λ^T (the blocks of c, A.3)
+    # spatial elasticities c_n = Λ C_N Λ^T, c_m = Λ C_M Λ^T (the blocks of c, theory (3.10))
     for i in range(3):
         for j in range(i, 3):
             sn = 0.0
@@ -137,7 +140,7 @@ def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
                        + n[i] * dphi[j])
         D[i, i] -= ndp
 
-    # tangent S + G = L_e (B^T c B + Ψ^T 𝔹 Ψ), block (I, J) as in the docstring  (A.3, A.4)
+    # tangent S + G = L_e (B^T c B + Ψ^T 𝔹 Ψ), block (I, J) as in the docstring  (theory (6.7))
     for I in range(2):
         for J in range(2):
             w_dd = Le * dN[I] * dN[J]  # L_e N_I' N_J'
@@ -157,11 +160,11 @@ def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
 
 @njit(cache=True)
 def update_configuration(delta, n_trans, d, qR, qP, KP, qI, conn_r, length, ip_slot_r, ip_N):
-    """Newton update on the manifold (THEORY §4.5 steps 1–3).
+    """Newton update on the manifold (theory (5.10)–(5.12)).
 
     d ← d + Δu at the translation slots; Λ ← exp[Δθ] Λ at the rotation slots, the stiffness
     points and the inertia points (interpolated increments); K_P ← K_P + Λ_P^T T(Δθ_P)^T Δθ_P'.
-    Rotations are quaternions, updated in place by the product q(Δθ) ∘ q (THEORY §1.6).
+    Rotations are quaternions, updated in place by the product q(Δθ) ∘ q (theory (2.15)).
     """
     # step 1: nodes, d_I ← d_I + Δu_I and Λ_I ← exp[Δθ_I^] Λ_I
     for s in range(d.shape[0]):
