@@ -1,4 +1,4 @@
-"""The discrete equations as a sum of named terms (theory §12).
+"""The discrete equations as a sum of named terms (theory §16).
 
 Each term is a module with a class that takes the mesh, the model and the integrator, declares
 the (row, column) pattern of its tangent blocks, and adds its residual and tangent values in

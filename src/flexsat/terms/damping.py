@@ -1,4 +1,4 @@
-"""Stiffness-proportional material damping (theory §13): the resultants gain c C ε̇, with c
+"""Stiffness-proportional material damping (theory §15): the resultants gain c C ε̇, with c
 the section's ``damping`` and ε̇ the rate of the material strains at the stiffness point.
 
 Material strains do not change under a superposed rigid motion, so rigid motion is never

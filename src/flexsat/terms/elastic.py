@@ -1,4 +1,4 @@
-"""Elastic term: the rods' internal forces and tangent stiffness S + G (theory §5)."""
+"""Elastic term: the rods' internal forces and tangent stiffness S + G (theory (5.8), §6)."""
 
 import numpy as np
 

@@ -1,4 +1,4 @@
-"""Gravity of a central body on the near field, at the inertia points (theory §9)."""
+"""Gravity of a central body on the near field, at the inertia points (theory §11)."""
 
 import numpy as np
 
@@ -34,7 +34,7 @@ class CentralGravity:
                 np.broadcast_to(self.dofs[:, None, :, None, :], shape))
 
     def add(self, state, t, r, values):
-        """Residual −Σ N_I f_g and load stiffness N_I N_J K_g (theory (9.1)–(9.4))."""
+        """Residual −Σ N_I f_g and load stiffness N_I N_J K_g (theory (11.2))."""
         ip = self.mesh.inertia
         x = np.einsum("pi,pij->pj", ip.N, state.d[ip.slot_t])
         self.potential = gravity_forces(x, state.Z, self.mu, self.mass, self.law, self.force,

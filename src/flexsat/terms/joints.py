@@ -1,4 +1,4 @@
-"""Revolute joints by Lagrange multipliers (issue: a true 3D revolute, THEORY §6 CHECK).
+"""Revolute joints by Lagrange multipliers: a true 3D revolute (theory §13.2, §13.3).
 
 Two beam ends share a translation slot and have rotation slots a, b with rotations R_a, R_b
 from the reference. With the joint axis e and two unit normals p_1, p_2 ⊥ e (reference

@@ -1,10 +1,10 @@
-"""Applied loads (THEORY §3.2, §4.12): spatially fixed and follower, point and distributed.
+"""Applied loads (theory §7, §6.6): spatially fixed and follower, point and distributed.
 
 A fixed load adds a constant vector times its history to the external force. A follower load
-has constant components along the current section axes, n̄ = Λ N̄ (eq. 3.3b), and a load
-stiffness [A.5] (force) or its moment analogue. Point follower loads use the triad of the node
-(of the named beam, or the first beam ending at the point); distributed loads are integrated by
-the element's inertia quadrature with the rotations stored at those points.
+has constant components along the current section axes, n̄ = Λ N̄ (theory (7.2)), and a load
+stiffness (theory (6.9) for a force, (6.10) for a moment). Point follower loads use the triad of
+the node (of the named beam, or the first beam ending at the point); distributed loads are
+integrated by the element's inertia quadrature with the rotations stored at those points.
 """
 
 from dataclasses import dataclass
@@ -172,8 +172,8 @@ class AppliedLoads:
         return float(np.linalg.norm(f_ext))
 
     def resultant(self, state, t):
-        """Resultant of the applied forces at t in the configuration of `state` (seed eq.
-        3.6a: fixed forces, and follower forces with the rotations of this configuration)."""
+        """Resultant of the applied forces at t in the configuration of `state` (theory (7.7):
+        fixed forces, and follower forces with the rotations of this configuration)."""
         m, ls = self.mesh, self.set
         F = ls.fixed_vector(t)[:3 * m.n_trans].reshape(-1, 3).sum(axis=0)
         self._followers(state, t)
@@ -187,7 +187,7 @@ class AppliedLoads:
 @njit(cache=True)
 def point_follower(qR, slot_r, q0, FM, scale, res, tan):
     """Point follower force/moment at nodes: residual −Λ(F, M), load stiffness
-    +hat(ΛF) in (u, θ) [A.5] and +hat(ΛM) in (θ, θ). res (n, 6); tan (n, 2, 3, 3)."""
+    +hat(ΛF) in (u, θ) and +hat(ΛM) in (θ, θ) (theory (7.3)). res (n, 6); tan (n, 2, 3, 3)."""
     for k in range(slot_r.shape[0]):
         Lam = quat_to_matrix(quat_mul(qR[slot_r[k]], q0[k]))
         f = scale[k] * (Lam @ FM[k, :3])
