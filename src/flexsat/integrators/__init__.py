@@ -1,4 +1,4 @@
-"""Time integrators over the State (theory §7): a scheme is one module with a class that
+"""Time integrators over the State (theory §8): a scheme is one module with a class that
 recovers rates from the trial configuration, supplies the inertia term, and commits a step.
 
 ``INTEGRATORS`` maps the model file's ``analysis.integrator`` to the class; each class builds

@@ -1,13 +1,13 @@
-"""Time integration on R³ × SO(3): the Newmark algorithm of Box 2 and its Lie-group
-generalized-α extension (THEORY §4.4, §9.3).
+"""Time integration on R³ × SO(3): the seed's Newmark algorithm (theory §8.1) and its
+Lie-group generalized-α extension (theory §8.3).
 
 Translations are integrated at the nodes, rotations in the material form at every inertia
 point: Λ_{n+1} = Λ_n exp[Θ], Θ = hW_n + h²[(½−β)a_n + β a_{n+1}], W_{n+1} = W_n +
 h[(1−γ)a_n + γ a_{n+1}], where a is the acceleration-like variable of the scheme, related to the
 true acceleration A by (1−α_m) a_{n+1} + α_m a_n = (1−α_f) A_{n+1} + α_f A_n (Arnold & Brüls
-2007; equilibrium at t_{n+1}). Newmark (Box 2) is α_m = α_f = 0, where a = A. All quantities
+2007; equilibrium at t_{n+1}). Newmark (theory §8.1) is α_m = α_f = 0, where a = A. All quantities
 are recovered from the trial configuration in each Newton iteration (never accumulated). The
-inertia force Λ(JA + W × JW) and its consistent tangent [A.2b] enter the Newton system; the
+inertia force Λ(JA + W × JW) and its consistent tangent (theory (8.14)) enter the Newton system; the
 rotation slots carry the same kinematics for output.
 """
 
@@ -20,7 +20,7 @@ from ..rotations import (hat_into, matmul3, quat_conj, quat_log, quat_mul, quat_
 
 def generalized_alpha(rho_inf):
     """α_m, α_f, β, γ of the generalized-α method for a spectral radius ρ∞ at infinite
-    frequency (Chung & Hulbert 1993; THEORY §9.3): second order, dissipative for ρ∞ < 1."""
+    frequency (Chung & Hulbert 1993; theory (8.8)): second order, dissipative for ρ∞ < 1."""
     alpha_m = (2 * rho_inf - 1) / (rho_inf + 1)
     alpha_f = rho_inf / (rho_inf + 1)
     gamma = 0.5 + alpha_f - alpha_m
@@ -29,7 +29,7 @@ def generalized_alpha(rho_inf):
 
 @njit(cache=True)
 def material_kinematics(qn, q, Wn, an, h, beta, gamma, W, a):
-    """Box 2 closed forms: Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²),
+    """Closed forms (theory (8.5)): Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²),
     W = W_n + h[(1−γ)a_n + γa], for each point. Returns the largest |Θ|."""
     largest = 0.0
     for p in range(q.shape[0]):
@@ -48,10 +48,11 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
     largest rotation |Θ| of a point over the step.
 
     Translational: Σ_J M_IJ (acc_J + Z̈) with M_IJ = w A_ρ N_I N_J, tangent c_acc M_IJ 1
-    (A.1a, A.2a). Rotational: w N_I Λ(JA + W × JW), tangent w N_I N_J 𝓜_rot with
-    𝓜_rot = −hat(f) + Λ(c_acc J + c_vel (hat(W) J − hat(JW))) Λ_n^T T⁻¹(Λ_n Θ) (A.2b), where
-    Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²), W = W_n + h[(1−γ)a_n + γa] (Box 2)
-    and A the true acceleration of the generalized-α relation."""
+    (theory (8.9), (8.13)). Rotational: w N_I Λ(JA + W × JW), tangent w N_I N_J 𝓜_rot with
+    𝓜_rot = −hat(f) + Λ(c_acc J + c_vel (hat(W) J − hat(JW))) Λ_n^T T⁻¹(Λ_n Θ)
+    (theory (8.14)), where Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²),
+    W = W_n + h[(1−γ)a_n + γa] (theory (8.5)) and A the true acceleration of the generalized-α
+    relation."""
     bh2 = beta * h * h
     c_acc = (1.0 - alpha_m) / ((1.0 - alpha_f) * bh2)
     c_vel = gamma / (beta * h)
@@ -150,9 +151,10 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
 
 
 class Newmark:
-    """The Newmark family on R³ × SO(3) (Box 2) and its generalized-α extension: the closed
-    forms that recover velocities and accelerations from the trial configuration, the inertia
-    term they define, and the commit of a converged step into the State."""
+    """The Newmark family on R³ × SO(3) (theory §8.1) and its generalized-α extension
+    (theory §8.3): the closed forms that recover velocities and accelerations from the trial
+    configuration, the inertia term they define, and the commit of a converged step into the
+    State."""
 
     def __init__(self, beta, gamma, alpha_m=0.0, alpha_f=0.0):
         self.beta, self.gamma, self.alpha_m, self.alpha_f = beta, gamma, alpha_m, alpha_f
@@ -211,7 +213,7 @@ class Newmark:
 
     def set_initial_accelerations(self, state, mesh, a, alpha):
         """Nodal a and spatial α (per rotation slot) → the stored accelerations; the scheme
-        variables start equal to them (THEORY §9.3)."""
+        variables start equal to them (theory (9.5))."""
         ip, s = mesh.inertia, state
         s.acc[...] = s.a[...] = a
         alpha_ip = ip.N[:, 0, None] * alpha[ip.slot_r[:, 0]] + ip.N[:, 1, None] * \
@@ -223,8 +225,8 @@ class Newmark:
 
 class NewmarkInertia:
     """Inertia term of the Newmark family: translational Σ M_IJ (acc_J + Z̈) with the
-    consistent mass, rotational w Λ(JA + W × JW) with its tangent [A.2b]; named operator
-    "mass" M⁰ = ∫ N_I N_J diag(A_ρ 1, I_ρ) (THEORY §4.14)."""
+    consistent mass, rotational w Λ(JA + W × JW) with its tangent (theory (8.14)); named operator
+    "mass" M⁰ = ∫ N_I N_J diag(A_ρ 1, I_ρ) (theory (9.2), (16.3))."""
 
     name = "inertia"
 
