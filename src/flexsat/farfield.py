@@ -1,17 +1,17 @@
-"""The far field Z(t): origin of the rotationally fixed floating frame (THEORY §3.1–4.3).
+"""The far field Z(t): origin of the rotationally fixed floating frame (theory §10).
 
-Z̈ = −μ Z/|Z|³ + F(t, Λ_n)/M_tot (seed eq. 3.6a; without a central body μ = 0 and the frame
-follows the centre of mass, eq. 5.1). Z is integrated by classical RK4 with the rotations frozen
-at t_n (seed §4.1), or by the exact two-body solution in universal variables when no other force
-acts (Remark 4.2). The near field, in tidal form, takes the non-gravitational part
-F(t_{n+1}, Λ_n)/M_tot of Z̈_{n+1} as its frame acceleration (option B of §4.2).
+Z̈ = −μ Z/|Z|³ + F(t, Λ_n)/M_tot (theory (10.2); without a central body μ = 0 and the frame
+follows the centre of mass, theory (10.12)). Z is integrated by classical RK4 with the rotations
+frozen at t_n (theory (10.7)), or by the exact two-body solution in universal variables when no
+other force acts (theory §10.6). The near field, in tidal form, takes the non-gravitational part
+F(t_{n+1}, Λ_n)/M_tot of Z̈_{n+1} as its frame acceleration (option B, theory (10.8)).
 """
 
 import numpy as np
 
 
 def rk4_step(Z, V, t, h, accel):
-    """One classical RK4 step of Z̈ = accel(Z, t) (THEORY §4.2)."""
+    """One classical RK4 step of Z̈ = accel(Z, t) (theory (10.7))."""
     k1, l1 = V, accel(Z, t)
     k2 = V + 0.5 * h * l1
     l2 = accel(Z + 0.5 * h * k1, t + 0.5 * h)
@@ -23,7 +23,7 @@ def rk4_step(Z, V, t, h, accel):
 
 
 def stumpff(z):
-    """Stumpff functions C(z), S(z), with their series near z = 0 (THEORY §4.3)."""
+    """Stumpff functions C(z), S(z), with their series near z = 0 (theory (10.9))."""
     if abs(z) < 1e-6:
         return 0.5 - z / 24 + z * z / 720, 1 / 6 - z / 120 + z * z / 5040
     if z > 0:
@@ -34,7 +34,8 @@ def stumpff(z):
 
 
 def kepler_step(r0, v0, dt, mu, tol=1e-13, max_iterations=50):
-    """Exact two-body propagation by universal variables (THEORY §4.3, Curtis Alg. 3.3/3.4)."""
+    """Exact two-body propagation by universal variables (theory (10.9)–(10.11)), after Curtis,
+    Algorithms 3.3 and 3.4."""
     rn = np.linalg.norm(r0)
     vr = r0 @ v0 / rn
     alpha = 2.0 / rn - (v0 @ v0) / mu

@@ -1,12 +1,13 @@
-"""Gravity of a central body on the near field (THEORY §3.2, §3.5, §4.6).
+"""Gravity of a central body on the near field (theory §11).
 
 The near field is loaded in the *tidal form*: the monopole μ/R² p, common to the far field and
-every point, cancels against the gravity part of A_ρ Z̈ and is left out of both (§3.5). What
-remains is, at a point x = φ^Z relative to the frame origin Z (R = |Z|, p = Z/R):
+every point, cancels against the gravity part of A_ρ Z̈ and is left out of both (theory (10.6)).
+What remains is, at a point x = φ^Z relative to the frame origin Z (R = |Z|, p = Z/R):
 
-* ``taylor2`` — the ε¹ and ε² terms of the seed's expansion [3.8], with the load stiffness
-  (A_ρ μ/R³) H(x) of [4.2]; H is symmetric (the truncated force is a gradient), which corrects
-  the seed's claim that it is not (THEORY §10);
+* ``taylor2`` — the ε¹ and ε² terms of the seed's expansion (theory (11.3), in tidal form
+  (11.4)), with the load stiffness (A_ρ μ/R³) H(x) of theory (11.6); H is symmetric (the
+  truncated force is a gradient), which corrects the seed's claim that it is not (theory §11.3,
+  §17.7);
 * ``exact`` — Battin's cancellation-free form of the exact tidal force,
   (A_ρ μ/R³)[f(q)(Z + x) − x], with the exact stiffness A_ρ μ (1/r³ − 3 r⊗r/r⁵), r = Z + x.
 
@@ -22,7 +23,7 @@ TAYLOR2, EXACT, FULL = 0, 1, 2  # tidal expansion, tidal exact (Battin), full po
 
 @njit(cache=True)
 def battin_f(q):
-    """f(q) = 1 − (1 + q)^(−3/2) without cancellation (THEORY §3.5)."""
+    """f(q) = 1 − (1 + q)^(−3/2) without cancellation (theory (11.8))."""
     s = (1.0 + q) ** 1.5
     return q * (3.0 + 3.0 * q + q * q) / (s * (1.0 + s))
 
@@ -30,7 +31,7 @@ def battin_f(q):
 @njit(cache=True)
 def gravity_forces(x, Z, mu, mass, law, force, stiffness):
     """Gravity force on each point (force (n, 3)) and its load stiffness −∂f/∂x
-    (stiffness (n, 3, 3)); returns the potential energy −Σ m μ/|Z + x| (THEORY §2.5)."""
+    (stiffness (n, 3, 3)); returns the potential energy −Σ m μ/|Z + x| (theory (11.12))."""
     R = np.sqrt(Z @ Z)
     potential = 0.0
     eye = np.eye(3)
@@ -44,9 +45,9 @@ def gravity_forces(x, Z, mu, mass, law, force, stiffness):
             px = p @ xk
             c = mass[k] * mu / R**3
             force[k] = -c * (xk - 3.0 * px * p + (7.5 * px * px * p - 1.5 * (xk @ xk) * p
-                                                  - 3.0 * px * xk) / R)  # eq. 3.8, tidal
+                                                  - 3.0 * px * xk) / R)  # theory (11.4)
             H = (1.0 - 3.0 * px / R) * eye - 3.0 * np.outer(p, p) + (3.0 / R) * (
-                5.0 * px * np.outer(p, p) - np.outer(p, xk) - np.outer(xk, p))  # eq. 4.2
+                5.0 * px * np.outer(p, p) - np.outer(p, xk) - np.outer(xk, p))  # theory (11.6)
             stiffness[k] = c * H
         else:
             if law == EXACT:
