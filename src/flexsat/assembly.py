@@ -1,4 +1,4 @@
-"""The discrete equations: a sum of named terms on one fixed sparsity pattern (theory §12).
+"""The discrete equations: a sum of named terms on one fixed sparsity pattern (theory §16).
 
 :class:`Equations` gathers the active terms of a model, builds the pattern of the global
 tangent once from every term's (row, column) blocks, with the held DOFs removed, and in each
@@ -61,7 +61,7 @@ class Assembler:
 
 class Equations:
     """Residual and tangent of a meshed model as the sum of its terms; the configuration
-    update on the manifold (theory §5.4)."""
+    update on the manifold (theory §5.5)."""
 
     def __init__(self, mesh, model, integrator=None):
         self.mesh = mesh
@@ -126,7 +126,7 @@ class Equations:
         return self.assembler.solve(values, rhs)
 
     def update(self, state, delta):
-        """Apply a full-length increment to the configuration (theory §5.4)."""
+        """Apply a full-length increment to the configuration (theory §5.5)."""
         m = self.mesh
         update_configuration(delta, m.n_trans, state.d, state.qR, state.qP, state.KP,
                              state.qI, m.conn_r, m.length, m.inertia.slot_r, m.inertia.N)

@@ -1,4 +1,4 @@
-"""The state of a run: every quantity that a step changes, as flat arrays (theory §12).
+"""The state of a run: every quantity that a step changes, as flat arrays (theory §5.2).
 
 A State holds the trial configuration (nodal positions and rotations, the stiffness- and
 inertia-point state of the incremental update, the joints' multipliers), the committed

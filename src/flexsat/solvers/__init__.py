@@ -1,1 +1,1 @@
-"""Solution procedures (theory §11): Newton's method, load stepping, time stepping."""
+"""Solution procedures (theory §14): Newton's method, load stepping, time stepping."""

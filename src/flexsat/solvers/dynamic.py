@@ -1,5 +1,5 @@
-"""Dynamic analysis (theory §8, §10, §11): initial conditions, the staggered far-field /
-near-field step, and repositioning of the floating frame."""
+"""Dynamic analysis: initial conditions (theory §9), the staggered far-field / near-field step
+(theory §10.5, §14), and repositioning of the floating frame (theory §12)."""
 
 import numpy as np
 
@@ -24,7 +24,7 @@ def make_frame(model, mesh):
 
 
 def centre_offset(mesh, state):
-    """r and ṙ: centre of mass of the near field relative to the frame origin (eqs. 4.5a,b)."""
+    """r and ṙ: centre of mass of the near field relative to the frame origin (theory (12.2))."""
     mass = mesh.lumped_mass()
     return mass @ state.d / mass.sum(), mass @ state.v / mass.sum()
 
@@ -125,9 +125,9 @@ class DynamicSolver:
         return result
 
     def reposition(self):
-        """Re-centre the floating frame on the centre of mass (seed §4.3): Z += r, Ż += ṙ; the
-        near field shifts by −r, −ṙ; its acceleration by −[g(Z + r) − g(Z)], so that every
-        inertial position, velocity and acceleration is unchanged. Rotations unchanged."""
+        """Re-centre the floating frame on the centre of mass (theory (12.3)–(12.5)): Z += r,
+        Ż += ṙ; the near field shifts by −r, −ṙ; its acceleration by −[g(Z + r) − g(Z)], so that
+        every inertial position, velocity and acceleration is unchanged. Rotations unchanged."""
         s = self.state
         r, rdot = centre_offset(self.mesh, s)
         g_old = self.frame.gravity(s.Z)

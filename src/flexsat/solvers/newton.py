@@ -1,4 +1,4 @@
-"""Newton's method on the manifold with round-off-aware stopping rules (theory §11.1)."""
+"""Newton's method on the manifold with round-off-aware stopping rules (theory §14.1, §14.3)."""
 
 from dataclasses import dataclass, field
 

@@ -1,5 +1,5 @@
 """Static analysis: the load factor λ runs 0 → 1 on the grid, Newton at each value
-(theory §11.3)."""
+(theory §14.5)."""
 
 import numpy as np
 

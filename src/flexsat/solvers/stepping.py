@@ -1,5 +1,5 @@
 """The output grid and step control: a failed step is halved, an easy one grown back
-(theory §11.2)."""
+(theory §14.4)."""
 
 import numpy as np
 
