@@ -11,6 +11,7 @@ axis: Newton diverges for the seed's satellite at h = 50–100 s without this.)
 """
 
 import numpy as np
+from numba import njit
 
 from ..rotations import expm, quat_conj, quat_log, quat_mul, quats_to_matrices
 
@@ -59,8 +60,17 @@ def move_rigidly(equations, state, shift, theta):
 
 def record_rotation(state, q_before):
     """Store the mean spatial rotation increment of the slots over the step just taken."""
-    inc = np.array([quat_log(quat_mul(q, quat_conj(p))) for q, p in zip(state.qR, q_before)])
+    inc = rotation_increments(state.qR, q_before)
     if state.rotation_count == 2:
         state.rotation_history[0] = state.rotation_history[1]
     state.rotation_history[min(state.rotation_count, 1)] = inc.mean(axis=0)
     state.rotation_count = min(state.rotation_count + 1, 2)
+
+
+@njit(cache=True)
+def rotation_increments(q, q_before):
+    """Spatial rotation vectors log(q ∘ q_before⁻¹) of each slot, (n, 3)."""
+    out = np.empty((q.shape[0], 3))
+    for k in range(q.shape[0]):
+        out[k] = quat_log(quat_mul(q[k], quat_conj(q_before[k])))
+    return out
