@@ -1,4 +1,4 @@
-"""Rigid-motion predictor-corrector for free-flying structures (theory §11.4).
+"""Rigid-motion predictor-corrector for free-flying structures (theory §14.2, (14.3)–(14.5)).
 
 The step starts from the state at t_n moved rigidly: every rotation turned by the mean
 increment of the rotation slots extrapolated from the last two steps (hw̄ + h²(½−β)ᾱ at the
