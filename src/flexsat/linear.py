@@ -22,9 +22,9 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.sparse.linalg import splu
 
 # The band is chosen while its work per column, kl (kl + ku) multiply-adds, stays below this.
-# Measured against SuperLU (benchmarks/linear_solvers.py, factor + solve): 3.8-6.4x faster at
-# 242 (a straight beam, kl = 11), 2.1-5.7x at 800-1152 (rings, revolute chains), 2.8x at 1682
-# (4 appendages on a hub), even at 8450 (8 appendages), 4.5x slower at 37538 (16).
+# Measured against SuperLU (benchmarks/linear_solvers.py, factor + solve, two runs): 3.7-7.2x
+# faster at 242 (straight beams, kl = 11), 2.1-5.9x at 800-1152 (rings, revolute chains),
+# 2.7-2.8x at 1682 (4 appendages on a hub), 0.85-1.0x at 8450 (8), 0.2-0.4x at 37538 (16).
 BAND_WORK_PER_COLUMN = 4000
 
 
