@@ -9,14 +9,10 @@ Newton iteration adds every term's residual and tangent values; the tangent is t
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from .elements.rod2 import update_configuration
+from .linear import LinearSolver, SingularTangent  # noqa: F401  (raised by solve)
 from .terms import TERMS
-
-
-class SingularTangent(RuntimeError):
-    """The tangent could not be factorized (a mechanism, or a lost step)."""
 
 
 class Assembler:
@@ -37,6 +33,8 @@ class Assembler:
         self.indptr = np.searchsorted(uniq // nf, np.arange(nf + 1)).astype(np.int32)
         self.shape = (nf, nf)
         self._work = self.matrix(np.zeros(len(rows)))  # reused by the solver's own products
+        # the direct solver of the Newton system: band LU after RCM, or SuperLU (linear.py)
+        self.linear = LinearSolver(nf, fr[self.keep], fc[self.keep])
 
     def matrix(self, values):
         """The free-free tangent as a new CSC matrix."""
@@ -52,11 +50,9 @@ class Assembler:
         return self._work
 
     def solve(self, values, rhs):
-        """Solve K x = rhs on the free DOFs."""
-        try:
-            return splu(self.work_matrix(values)).solve(rhs)
-        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
-            raise SingularTangent(str(exc)) from None
+        """Solve K x = rhs on the free DOFs; raises SingularTangent."""
+        self.linear.factor(values[self.keep])
+        return self.linear.solve(rhs)
 
 
 class Equations:
