@@ -6,11 +6,12 @@ Run as ``python benchmarks/newton_iteration.py`` (no arguments; ``--quick`` for 
    10000 elements under a tip force that bends it well into the nonlinear range
    (F L^2 / EI = 2, tip deflection about 0.5 L; the force is oblique to the section axes so
    that the tangent has no exactly-zero entries). The model is first solved to the deformed
-   state (load factor 1); each timed iteration is then one ``System.assemble`` + one
-   ``Assembler.solve`` on the free DOFs + ``System.update(delta)``, exactly the body of
-   ``System.newton``. The median over a size-dependent number of repetitions is reported, split
-   into the three phases; a second pass times the sub-steps (element kernel, residual bincount,
-   matrix build, SuperLU factorization, triangular solves) on their own.
+   state (load factor 1); each timed iteration is then one ``Equations.assemble`` + one
+   ``Equations.solve`` on the free DOFs + ``Equations.update(state, delta)``, exactly the body
+   of ``flexsat.solvers.newton.newton``. The median over a size-dependent number of
+   repetitions is reported, split into the three phases; a second pass times the sub-steps
+   (element kernel, residual scatter, matrix build, SuperLU factorization, triangular solves)
+   on their own.
 2. Numba cold start: a subprocess with NUMBA_CACHE_DIR set to a fresh temporary directory
    (nothing cached) times ``import flexsat`` and the first assemble + solve on a 10-element
    model; a second subprocess repeats that with the now-populated cache (warm cache).
@@ -30,8 +31,8 @@ import time
 import numpy as np
 
 import flexsat
-from flexsat.element import element_forces
-from flexsat.simulate import System, solve_static
+from flexsat.elements.rod2 import element_forces
+from flexsat.terms.scatter import scatter_add
 
 SIZES = (10, 100, 1000, 10000)
 LENGTH = 100.0
@@ -93,50 +94,52 @@ def model_text(n, steps=4):
 
 
 def deformed_system(n):
-    """A System of the n-element cantilever, solved to load factor 1 (this also warms every
-    kernel). Returns the system and the tip displacement."""
-    system = System(flexsat.loads_model(model_text(n)))
-    for _lam, _res in solve_static(system):
-        pass
-    tip = system.mesh.points["tip"]
-    return system, system.d[tip] - system.mesh.X[tip]
+    """A Simulation of the n-element cantilever, run to load factor 1 (this also warms every
+    kernel). Returns the simulation and the tip displacement."""
+    sim = flexsat.Simulation(flexsat.loads_model(model_text(n))).run()
+    tip = sim.mesh.points["tip"]
+    return sim, sim.state.d[tip] - sim.mesh.X[tip]
 
 
-def newton_iteration(system, t, clock=time.perf_counter):
-    """One Newton iteration, as in System.newton; returns (assemble, solve, update) seconds."""
-    free = system.assembler.free
+def newton_iteration(sim, t, clock=time.perf_counter):
+    """One Newton iteration, as in solvers.newton; returns (assemble, solve, update) seconds."""
+    eq, state = sim.equations, sim.state
+    free = eq.free
     t0 = clock()
-    r, values, _scale = system.assemble(t)
+    r, values, _scale = eq.assemble(state, t)
     t1 = clock()
-    dx = system.assembler.solve(values, -r[free])
+    dx = eq.solve(values, -r[free])
     t2 = clock()
-    delta = np.zeros(system.mesh.n_dofs)
+    delta = np.zeros(sim.mesh.n_dofs)
     delta[free] = dx
-    system.update(delta)
+    eq.update(state, delta)
     t3 = clock()
     return t1 - t0, t2 - t1, t3 - t2
 
 
-def sub_steps(system, t, clock=time.perf_counter):
+def sub_steps(sim, t, clock=time.perf_counter):
     """The sub-steps of one iteration timed on their own (same arguments as the real calls)."""
     from scipy.sparse.linalg import splu
 
-    s, m, a = system, system.mesh, system.assembler
+    s, m, eq = sim.state, sim.mesh, sim.equations
+    elastic = eq["elastic"]
+    tangent = np.empty((m.n_elements, 12, 12))  # the term writes into the values array
+    internal = np.zeros(m.n_dofs)
     t0 = clock()
     element_forces(s.d, s.qP, s.KP, m.conn_t, m.length, m.gamma0, m.kappa0, m.C,
-                   s.res_e, s.tan_e, s.strain, s.stress)
+                   elastic.res, tangent, elastic.strain, elastic.stress)
     t1 = clock()
-    r = np.bincount(s.edofs.ravel(), s.res_e.ravel(), minlength=m.n_dofs)
+    scatter_add(internal, elastic.edofs, elastic.res)
     t2 = clock()
-    r, values, _ = s.assemble(t)  # the whole assemble, and the values the solver really gets
+    r, values, _ = eq.assemble(s, t)  # the whole assemble, and the values the solver really gets
     t3 = clock()
-    K = a.matrix(values)
+    K = eq.matrix(values)
     t4 = clock()
     lu = splu(K)
     t5 = clock()
-    lu.solve(-r[a.free])
+    lu.solve(-r[eq.free])
     t6 = clock()
-    return {"kernel": t1 - t0, "bincount": t2 - t1, "assemble": t3 - t2, "matrix": t4 - t3,
+    return {"kernel": t1 - t0, "scatter": t2 - t1, "assemble": t3 - t2, "matrix": t4 - t3,
             "splu": t5 - t4, "lusolve": t6 - t5}
 
 
@@ -146,20 +149,20 @@ def repetitions(seconds_per_iteration, budget):
 
 def bench_size(n, budget):
     t_build = time.perf_counter()
-    system, tip = deformed_system(n)
+    sim, tip = deformed_system(n)
     t_build = time.perf_counter() - t_build
     for _ in range(2):  # warm-up at the deformed state
-        one = sum(newton_iteration(system, 1.0))
+        one = sum(newton_iteration(sim, 1.0))
     reps = repetitions(one, budget)
     phases, subs = [], []
     for _ in range(reps):  # interleaved, so that both see the same machine state
-        phases.append(newton_iteration(system, 1.0))
-        subs.append(sub_steps(system, 1.0))
+        phases.append(newton_iteration(sim, 1.0))
+        subs.append(sub_steps(sim, 1.0))
     phases = np.array(phases)
     totals = phases.sum(axis=1)
     sub_med = {k: statistics.median(d[k] for d in subs) for k in subs[0]}
     return {
-        "n": n, "dofs": len(system.assembler.free), "nnz": len(system.assembler.indices),
+        "n": n, "dofs": len(sim.equations.free), "nnz": len(sim.equations.assembler.indices),
         "reps": reps, "setup_s": t_build, "tip": tip,
         "total": float(np.median(totals)), "total_min": float(totals.min()),
         "assemble": float(np.median(phases[:, 0])), "solve": float(np.median(phases[:, 1])),
@@ -174,21 +177,25 @@ COLD_SCRIPT = textwrap.dedent("""\
     import numpy, scipy.sparse, scipy.sparse.linalg, numba, h5py  # the dependencies alone
     t1 = time.perf_counter()
     import flexsat
-    from flexsat.simulate import System
+    from flexsat.assembly import Equations
+    from flexsat.mesh import build_mesh
+    from flexsat.state import State
     t2 = time.perf_counter()
-    system = System(flexsat.loads_model(sys.argv[1]))  # build_mesh calls jitted rotations
-    free = system.assembler.free
+    model = flexsat.loads_model(sys.argv[1])
+    mesh = build_mesh(model)  # calls jitted rotations
+    equations, state = Equations(mesh, model), State.reference(mesh)
+    free = equations.free
     t3 = time.perf_counter()
-    r, values, _ = system.assemble(1.0)
+    r, values, _ = equations.assemble(state, 1.0)
     t4 = time.perf_counter()
-    dx = system.assembler.solve(values, -r[free])
+    dx = equations.solve(values, -r[free])
     t5 = time.perf_counter()
-    delta = numpy.zeros(system.mesh.n_dofs)
+    delta = numpy.zeros(mesh.n_dofs)
     delta[free] = dx
-    system.update(delta)
+    equations.update(state, delta)
     t6 = time.perf_counter()
-    r, values, _ = system.assemble(1.0)  # second, warm iteration in the same process
-    dx = system.assembler.solve(values, -r[free])
+    r, values, _ = equations.assemble(state, 1.0)  # second, warm iteration in the same process
+    dx = equations.solve(values, -r[free])
     t7 = time.perf_counter()
     print(json.dumps({"deps": t1 - t0, "import": t2 - t1, "system": t3 - t2,
                       "assemble": t4 - t3, "solve": t5 - t4, "update": t6 - t5,
@@ -205,7 +212,7 @@ def cold_start_run(cache_dir):
     res = json.loads(out.stdout.strip().splitlines()[-1])
     res["wall"] = wall
     # the headline: everything from `import flexsat` (dependencies included) through building
-    # the 10-element System (the mesh builder calls jitted rotation helpers) to the first
+    # the 10-element equations (the mesh builder calls jitted rotation helpers) to the first
     # assemble + solve; this excludes only the interpreter start-up
     res["import_all"] = res["deps"] + res["import"]
     res["first"] = res["import_all"] + res["system"] + res["assemble"] + res["solve"]
@@ -260,17 +267,17 @@ def main():
               f"{r['total'] / r['n'] * 1e6:.2f} |")
 
     print("\n## Phase shares and sub-steps (sub-steps timed on their own, interleaved with the "
-          "iterations above; 'rest of assemble' = assemble − kernel − bincount: loads, norms, "
+          "iterations above; 'rest of assemble' = assemble − kernel − scatter: loads, norms, "
           "copies)\n")
     print("| elements | assemble % | solve % | update % | element kernel [µs] | "
-          "residual bincount [µs] | rest of assemble [µs] | matrix build [µs] | "
+          "residual scatter [µs] | rest of assemble [µs] | matrix build [µs] | "
           "SuperLU factorize [µs] | triangular solve [µs] |")
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         s, tot = r["sub"], r["assemble"] + r["solve"] + r["update"]
-        rest = s["assemble"] - s["kernel"] - s["bincount"]  # same pass as the sub-steps
+        rest = s["assemble"] - s["kernel"] - s["scatter"]  # same pass as the sub-steps
         print(f"| {r['n']:,} | {100 * r['assemble'] / tot:.0f} | {100 * r['solve'] / tot:.0f} | "
-              f"{100 * r['update'] / tot:.0f} | {us(s['kernel'])} | {us(s['bincount'])} | "
+              f"{100 * r['update'] / tot:.0f} | {us(s['kernel'])} | {us(s['scatter'])} | "
               f"{us(rest)} | {us(s['matrix'])} | {us(s['splu'])} | {us(s['lusolve'])} |")
 
     print("\n## Ratios against the 10-element iteration (same run)\n")
@@ -292,7 +299,7 @@ def main():
 
     print("\n## Numba cold start (10 elements, separate processes)\n")
     print("| NUMBA_CACHE_DIR | import flexsat [ms] | (of which numpy, scipy, numba, h5py) | "
-          "loads_model + System() [ms] | first assemble [ms] | first solve [ms] | "
+          "model, mesh, Equations [ms] | first assemble [ms] | first solve [ms] | "
           "**import → first solve [ms]** | first update [ms] | 2nd assemble+solve [ms] | "
           "process wall [ms] |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
@@ -304,10 +311,10 @@ def main():
     jit_warm = warm["system"] + warm["assemble"] + warm["solve"]
     print(f"\nCold / warm-cache ratio, import → first solve: {cold['first'] / warm['first']:.1f}x "
           f"({ms(cold['first'])} vs {ms(warm['first'])} ms); excluding the imports "
-          f"(System() + first assemble + solve, where the JIT compiles or loads): "
+          f"(mesh and Equations + first assemble + solve, where the JIT compiles or loads): "
           f"{jit_cold / jit_warm:.1f}x. The cold run wrote {n_files} files to the cache. "
-          f"System() includes Numba's one-off per-process start-up (first dispatch of any "
-          f"jitted function), which the warm cache does not remove.")
+          f"Building the mesh includes Numba's one-off per-process start-up (first dispatch of "
+          f"any jitted function), which the warm cache does not remove.")
     print(f"\nTotal benchmark time: {time.perf_counter() - t_start:.1f} s")
 
 

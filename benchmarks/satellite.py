@@ -5,7 +5,6 @@ import time
 from importlib.resources import files
 
 import flexsat
-from flexsat.simulate import System, solve_dynamic
 
 EXAMPLES = ("flying-beam-3d", "satellite-libration", "satellite-libration-dt100",
             "orbit-transfer")
@@ -13,9 +12,11 @@ EXAMPLES = ("flying-beam-3d", "satellite-libration", "satellite-libration-dt100"
 
 def run(name):
     model = flexsat.load_model(files("flexsat") / "examples" / f"{name}.toml")
-    system = System(model)
-    start = time.perf_counter()
-    iterations = [r.iterations for _, r in solve_dynamic(system)][1:]
+    sim = flexsat.Simulation(model)  # builds the equations, takes the initial conditions
+    start = time.perf_counter()  # the time steps alone
+    iterations = []
+    while not sim.done:
+        iterations.append(sim.step().iterations)
     return time.perf_counter() - start, len(iterations), sum(iterations) / len(iterations)
 
 

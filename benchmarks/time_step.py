@@ -8,7 +8,6 @@ from importlib.resources import files
 import numpy as np
 
 import flexsat
-from flexsat.simulate import System, solve_dynamic
 
 SIZES = (10, 40, 160, 640)
 T_END = 5.0  # the loaded phase: the hardest Newton work
@@ -18,9 +17,11 @@ def run(elements):
     model = flexsat.load_model(files("flexsat") / "examples" / "flying-beam-3d.toml")
     model.beams[0].elements = elements
     model.analysis.t_end = T_END
-    system = System(model)
-    start = time.perf_counter()
-    iterations = [r.iterations for _, r in solve_dynamic(system)][1:]
+    sim = flexsat.Simulation(model)  # builds the equations, takes the initial conditions
+    start = time.perf_counter()  # the time steps alone
+    iterations = []
+    while not sim.done:
+        iterations.append(sim.step().iterations)
     return (time.perf_counter() - start) / len(iterations), np.mean(iterations)
 
 

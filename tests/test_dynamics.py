@@ -8,10 +8,9 @@ from scipy.optimize import brentq
 from flexsat import loads_model
 from flexsat.model import History, Load
 from flexsat.rotations import quat_exp, quat_mul
-from flexsat.simulate import System
 
-from helpers import (example, fd_tangent, history, randomize, rel_err, section, series,
-                     stiffness_and_mass, tangent)
+from helpers import (Probe, example, fd_tangent, history, randomize, rel_err, section, series,
+                     stiffness_and_mass, system, tangent)
 from test_tangents import FRAME, LOADS
 
 
@@ -32,21 +31,21 @@ inertia = [[2.0, 0.3, 0.0], [0.3, 1.5, -0.2], [0.0, -0.2, 1.0]]
 def test_full_dynamic_tangent_matches_finite_differences():
     """M + S + G + L^f against differences of the dynamic residual, on a random trial state
     with a random Newmark state at t_n (THEORY §8.5)."""
-    system = System(loads_model(DYNAMIC_FRAME + "".join(LOADS.values())))
+    probe = system(DYNAMIC_FRAME + "".join(LOADS.values()))
     rng = np.random.default_rng(4)
-    randomize(system, rng)
-    ig = system.integrator
-    ig.h = 0.1
-    ig.d[...] = system.d + 0.05 * rng.normal(size=system.d.shape)
-    ig.v[...], ig.a[...] = rng.normal(size=system.d.shape), rng.normal(size=system.d.shape)
-    for p in range(len(ig.qI)):
-        ig.qI[p] = quat_mul(quat_exp(0.3 * rng.normal(size=3)), system.qI[p])
-    ig.WI[...], ig.aI[...] = rng.normal(size=ig.WI.shape), rng.normal(size=ig.aI.shape)
-    ig.frame_acceleration = np.array([0.3, -0.1, 0.2])
-    K, K_fd = tangent(system, 1.0), fd_tangent(system, 1.0)
+    randomize(probe, rng)
+    s = probe.state
+    probe.integrator.h = 0.1
+    s.d_n[...] = s.d + 0.05 * rng.normal(size=s.d.shape)
+    s.v[...], s.a[...] = rng.normal(size=s.d.shape), rng.normal(size=s.d.shape)
+    for p in range(len(s.qI_n)):
+        s.qI_n[p] = quat_mul(quat_exp(0.3 * rng.normal(size=3)), s.qI[p])
+    s.WI[...], s.aI[...] = rng.normal(size=s.WI.shape), rng.normal(size=s.aI.shape)
+    s.frame_acceleration[...] = [0.3, -0.1, 0.2]
+    K, K_fd = tangent(probe, 1.0), fd_tangent(probe, 1.0)
     assert rel_err(K, K_fd) < 1e-6
     # the inertia part is a large share of it
-    bare = System(loads_model(DYNAMIC_FRAME + "".join(LOADS.values())))
+    bare = system(DYNAMIC_FRAME + "".join(LOADS.values()))
     assert rel_err(K, tangent(bare, 1.0)) > 0.1
 
 
@@ -54,8 +53,8 @@ def test_full_dynamic_tangent_matches_finite_differences():
 def test_flying_beam_centre_of_mass_and_linear_momentum():
     """Impulse 50 on mass 10: after t = 5 the centre of mass moves at (5, 0, 0) and has gone
     12.5 + 5 (t − 5) along e1 (exact for the trapezoidal rule, load kinks on step times)."""
-    times, records, system = history(flying_beam(t_end=10.0))
-    mass = system.mesh.lumped_mass()
+    times, records, sim = history(flying_beam(t_end=10.0))
+    mass = sim.mesh.lumped_mass()
     total = mass.sum()
     after = times >= 5.0 - 1e-12
     L = series(records, "momentum/linear")
@@ -142,7 +141,7 @@ tolerance = 1e-12
 def test_exact_rigid_motions(initial):
     """Uniform translation and spin about the beam's own (principal) axis, no load: no strain,
     constant velocities, Box 2 exact (THEORY §8.10)."""
-    times, records, system = history(loads_model(free_beam(initial)))
+    times, records, sim = history(loads_model(free_beam(initial)))
     # round-off: each of the 30 solves loses ~ κ ε ≈ 1e-13 (κ ~ S h² / M ~ 1e3)
     tol = 1e-11
     strain = series(records, "beams/beam/strain")
@@ -192,9 +191,9 @@ type = "dynamic"
 t_end = 1.0
 dt = 0.1
 """
-    system = System(loads_model(text))
-    lam, modes = eigh(*stiffness_and_mass(system, 0.0))
-    nt = system.mesh.n_trans
+    probe = system(text)
+    lam, modes = eigh(*stiffness_and_mass(probe, 0.0))
+    nt = probe.mesh.n_trans
     u, th = modes[:3 * nt].reshape(nt, 3, -1), modes[3 * nt:].reshape(-1, 3, modes.shape[1])
     energy = {"axial": (u[:, 0] ** 2).sum(0), "bending": (u[:, 1:] ** 2).sum((0, 1)),
               "torsion": (th[:, 0] ** 2).sum(0)}
@@ -226,9 +225,9 @@ def test_free_free_frequencies():
 def test_floating_frame_reproduces_the_inertial_run():
     """Rotations, and positions relative to the centre of mass, to round-off; absolute
     positions, once the load has ended, to 1e-9 relative (Remark 4.4, THEORY §8.13)."""
-    t, inertial, system = history(flying_beam(t_end=10.0, frame="inertial"))
+    t, inertial, sim = history(flying_beam(t_end=10.0, frame="inertial"))
     _, floating, _ = history(flying_beam(t_end=10.0, frame="floating"))
-    mass = system.mesh.lumped_mass() / system.mesh.lumped_mass().sum()
+    mass = sim.mesh.lumped_mass() / sim.mesh.lumped_mass().sum()
     qa, qb = series(inertial, "beams/beam/rotation"), series(floating, "beams/beam/rotation")
     assert np.abs(qa - qb).max() < 1e-12
     xa, xb = series(inertial, "beams/beam/position"), series(floating, "beams/beam/position")
@@ -270,14 +269,14 @@ def test_generalized_alpha_is_second_order():
 def test_generalized_alpha_tangent_matches_finite_differences():
     model = loads_model(DYNAMIC_FRAME + "".join(LOADS.values()))
     model.analysis.integrator, model.analysis.rho_inf = "generalized-alpha", 0.6
-    system = System(model)
+    probe = Probe(model)
     rng = np.random.default_rng(8)
-    randomize(system, rng)
-    ig = system.integrator
+    randomize(probe, rng)
+    ig, s = probe.integrator, probe.state
     assert ig.alpha_m != 0 and ig.alpha_f != 0
     ig.h = 0.1
-    for arr in (ig.v, ig.a, ig.acc, ig.WI, ig.aI, ig.AI):
+    for arr in (s.v, s.a, s.acc, s.WI, s.aI, s.AI):
         arr[...] = rng.normal(size=arr.shape)
-    for p in range(len(ig.qI)):
-        ig.qI[p] = quat_mul(quat_exp(0.3 * rng.normal(size=3)), system.qI[p])
-    assert rel_err(tangent(system, 1.0), fd_tangent(system, 1.0)) < 1e-6
+    for p in range(len(s.qI_n)):
+        s.qI_n[p] = quat_mul(quat_exp(0.3 * rng.normal(size=3)), s.qI[p])
+    assert rel_err(tangent(probe, 1.0), fd_tangent(probe, 1.0)) < 1e-6

@@ -4,9 +4,9 @@ reason and keeps every step computed so far."""
 import h5py
 import numpy as np
 
-from flexsat import loads_model
+from flexsat import Simulation, loads_model
 from flexsat.cli import main
-from flexsat.simulate import MAX_CUTS, System, solve_static
+from flexsat.solvers.stepping import MAX_CUTS
 
 from helpers import cantilever
 
@@ -23,14 +23,14 @@ def test_cut_back_recovers_and_outputs_stay_on_the_grid():
     """A load jump that 8 Newton iterations cannot take in one step (it needs 21) is taken in
     sub-steps, the step grows back once the going is easy, and the results are those of a run
     that never needed to cut back."""
-    system = System(loads_model(jump(30.0, 8)))
-    steps = list(solve_static(system))
+    steps = []
+    sim = Simulation(loads_model(jump(30.0, 8)),
+                     hooks=[lambda sim, result: steps.append((sim.time, result))]).run()
     assert np.allclose([t for t, _ in steps], [0.0, 0.25, 0.5, 0.75, 1.0])
     assert steps[3][1].iterations > 8  # several sub-steps in [0.5, 0.75]
-    assert system.step == 0.25  # grown back to the grid step in [0.75, 1]
-    reference = System(loads_model(jump(30.0, 40)))
-    list(solve_static(reference))
-    assert np.allclose(system.d, reference.d, rtol=0, atol=1e-9)
+    assert sim.state.step == 0.25  # grown back to the grid step in [0.75, 1]
+    reference = Simulation(loads_model(jump(30.0, 40))).run()
+    assert np.allclose(sim.state.d, reference.state.d, rtol=0, atol=1e-9)
 
 
 def test_failed_step_keeps_earlier_results(tmp_path, capsys):

@@ -3,10 +3,9 @@
 import numpy as np
 from scipy.linalg import eig
 
-from flexsat import loads_model
-from flexsat.simulate import System, solve_static
+from flexsat import Simulation, loads_model
 
-from helpers import stiffness_and_mass
+from helpers import stiffness_and_mass, system
 
 N, L, EI = 24, 1.0, 1.0
 
@@ -49,12 +48,10 @@ frame = "{frame}"
 
 def frequencies_squared(P, frame="follower"):
     """Eigenvalues ω² of (S + G + L^f, M⁰) about the compressed straight equilibrium."""
-    static = System(loads_model(beck(P, 'type = "static"\nsteps = 1\ntolerance = 1e-12',
-                                     frame)))
-    for _ in solve_static(static):
-        pass
-    dynamic = System(loads_model(beck(P, 'type = "dynamic"\nt_end = 1.0\ndt = 0.1', frame)))
-    dynamic.restore(static.snapshot())
+    static = Simulation(loads_model(beck(P, 'type = "static"\nsteps = 1\ntolerance = 1e-12',
+                                         frame))).run()
+    dynamic = system(beck(P, 'type = "dynamic"\nt_end = 1.0\ndt = 0.1', frame))
+    dynamic.restore(static.state.configuration())
     lam = eig(*stiffness_and_mass(dynamic, 1.0), right=False)
     return lam[np.argsort(np.abs(lam))][:4]
 

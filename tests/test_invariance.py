@@ -4,11 +4,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from flexsat import loads_model
+from flexsat import Simulation, loads_model
 from flexsat.rotations import quat_to_matrix
-from flexsat.simulate import System, solve_static
 
-from helpers import randomize, section
+from helpers import randomize, section, system
 
 Q = Rotation.from_rotvec([0.7, -1.9, 1.2]).as_matrix()
 C = np.array([3.0, -40.0, 12.5])
@@ -55,40 +54,39 @@ tolerance = 1e-12
 
 
 def solve(text):
-    system = System(loads_model(text))
-    for _ in solve_static(system):
-        pass
-    return system
+    return Simulation(loads_model(text)).run()
 
 
 def test_superposed_rigid_motion_leaves_strains_and_resultants_unchanged():
     """(φ0, Λ) → (c + Qφ0, QΛ) through the Newton update: Γ, K and N, M unchanged."""
-    system = System(loads_model(bend()))
-    randomize(system, np.random.default_rng(2), translation=2.0, rotation=0.4)
-    system.assemble(1.0)
-    strain, stress = system.strain.copy(), system.stress.copy()
-    m = system.mesh
+    probe = system(bend())
+    randomize(probe, np.random.default_rng(2), translation=2.0, rotation=0.4)
+    elastic = probe.equations["elastic"]
+    probe.assemble(1.0)
+    strain, stress = elastic.strain.copy(), elastic.stress.copy()
+    m, d = probe.mesh, probe.state.d
     delta = np.zeros(m.n_dofs)
-    delta[:3 * m.n_trans] = (system.d @ Q.T + C - system.d).ravel()
+    delta[:3 * m.n_trans] = (d @ Q.T + C - d).ravel()
     delta[3 * m.n_trans:] = np.tile(Rotation.from_matrix(Q).as_rotvec(), m.n_rot)
-    system.update(delta)
-    system.assemble(1.0)
+    probe.update(delta)
+    probe.assemble(1.0)
     assert np.abs(stress).max() > 1e3  # a strongly deformed state
-    assert np.allclose(system.strain, strain, rtol=0, atol=1e-13)
-    assert np.allclose(system.stress, stress, rtol=0, atol=1e-13 * np.abs(stress).max())
+    assert np.allclose(elastic.strain, strain, rtol=0, atol=1e-13)
+    assert np.allclose(elastic.stress, stress, rtol=0, atol=1e-13 * np.abs(stress).max())
 
 
 def test_rotating_the_problem_rotates_the_solution():
     """Rotating all data by Q (and shifting by c) rotates the solution, to round-off."""
     a, b = solve(bend()), solve(bend(Q, C))
     scale = 100.0
-    assert np.allclose(b.d, a.d @ Q.T + C, rtol=0, atol=1e-11 * scale)
+    assert np.allclose(b.state.d, a.state.d @ Q.T + C, rtol=0, atol=1e-11 * scale)
     Ra = quat_to_matrix(a.node_quaternions("bend")[-1])
     Rb = quat_to_matrix(b.node_quaternions("bend")[-1])
     assert np.allclose(Rb, Q @ Ra, rtol=0, atol=1e-10)
-    assert np.allclose(b.stress, a.stress, rtol=0, atol=1e-11 * np.abs(a.stress).max())
+    stress_a, stress_b = a.equations["elastic"].stress, b.equations["elastic"].stress
+    assert np.allclose(stress_b, stress_a, rtol=0, atol=1e-11 * np.abs(stress_a).max())
     # and the deformation is large: a real test of the finite-rotation update
-    assert np.linalg.norm(a.d[-1] - a.mesh.X[-1]) > 30.0
+    assert np.linalg.norm(a.state.d[-1] - a.mesh.X[-1]) > 30.0
 
 
 def loop_curvature(increments):
@@ -96,7 +94,7 @@ def loop_curvature(increments):
     close the loop exactly; return the stiffness point's curvature K − K0 (THEORY §8.4)."""
     from flexsat.rotations import quat_conj, quat_log
 
-    from helpers import cantilever, system
+    from helpers import cantilever
 
     s = system(cantilever(length=1.0, elements=1, tip="force = [0.0, 0.0, 0.0]"))
     m = s.mesh
@@ -109,8 +107,8 @@ def loop_curvature(increments):
 
     for theta in increments:
         turn(np.asarray(theta, float))
-    turn(quat_log(quat_conj(s.qR[m.beams["beam"].slot_r[-1]])))  # back to the identity
-    return s.KP[0] - m.kappa0[0]
+    turn(quat_log(quat_conj(s.state.qR[m.beams["beam"].slot_r[-1]])))  # back to the identity
+    return s.state.KP[0] - m.kappa0[0]
 
 
 def test_r1_update_is_path_dependent():

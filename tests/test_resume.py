@@ -83,7 +83,7 @@ def test_sigkill_at_random_moments_then_resume(tmp_path):
             continue
         with open_results(out) as f:
             n = len(f["time"]) if "time" in f else 0
-            for name in ("beams/beam/position", "energy/kinetic", "checkpoint/system/d"):
+            for name in ("beams/beam/position", "energy/kinetic", "checkpoint/d"):
                 if n:
                     assert len(f[name]) >= n and np.all(np.isfinite(f[name][:n]))
         claimed.append(n)

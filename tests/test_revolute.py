@@ -2,11 +2,10 @@
 
 import numpy as np
 
-from flexsat import loads_model
+from flexsat import Simulation, loads_model
 from flexsat.rotations import quat_to_matrix
-from flexsat.simulate import System, solve_dynamic, solve_static
 
-from helpers import fd_tangent, randomize, rel_err, section, tangent
+from helpers import fd_tangent, randomize, rel_err, section, system, tangent
 
 AXIS = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
 
@@ -55,32 +54,36 @@ value = [0.0, 1.0, 0.0]
 """
 
 
-def ends(system):
-    beams = system.mesh.beams
-    return (quat_to_matrix(system.qR[beams["a"].slot_r[-1]]),
-            quat_to_matrix(system.qR[beams["b"].slot_r[0]]))
+def ends(run):
+    """Rotations from the reference of the two ends at the joint (`run`: a Simulation or a
+    Probe)."""
+    beams, qR = run.mesh.beams, run.state.qR
+    return quat_to_matrix(qR[beams["a"].slot_r[-1]]), quat_to_matrix(qR[beams["b"].slot_r[0]])
 
 
 def test_revolute_tangent_matches_finite_differences():
-    system = System(loads_model(flail(DYNAMIC, LOADS)))
+    probe = system(flail(DYNAMIC, LOADS))
     rng = np.random.default_rng(6)
-    randomize(system, rng)
-    system.lam[...] = rng.normal(size=system.lam.shape)
-    system.integrator.h = 0.05
-    K, K_fd = tangent(system, 0.3), fd_tangent(system, 0.3)
+    randomize(probe, rng)
+    probe.state.lam[...] = rng.normal(size=probe.state.lam.shape)
+    probe.integrator.h = 0.05
+    K, K_fd = tangent(probe, 0.3), fd_tangent(probe, 0.3)
     assert rel_err(K, K_fd) < 1e-6
 
 
 def test_relative_rotation_stays_about_the_axis():
     """3D motion under a force and moment: the joint axis stays common to both ends to the
     Newton tolerance while the relative rotation about it is large."""
-    system = System(loads_model(flail(DYNAMIC, LOADS)))
     worst, turn = 0.0, 0.0
-    for _ in solve_dynamic(system):
-        Ra, Rb = ends(system)
+
+    def watch(sim, result):
+        nonlocal worst, turn
+        Ra, Rb = ends(sim)
         worst = max(worst, np.linalg.norm(Ra @ AXIS - Rb @ AXIS))
         relative = Ra.T @ Rb
         turn = max(turn, np.arccos(np.clip((np.trace(relative) - 1) / 2, -1, 1)))
+
+    Simulation(loads_model(flail(DYNAMIC, LOADS)), hooks=[watch]).run()
     assert worst < 1e-10
     assert turn > 0.3
 
@@ -130,12 +133,10 @@ def test_a_torsion_free_revolute_carries_bending_like_a_rigid_joint():
     clamp_b = '[[joints]]\ntype = "clamp"\nat = "B"'
     results = []
     for joint in ("revolute", "rigid"):
-        system = System(loads_model(line(joint, loads, static, clamp_b)))
-        for _ in solve_static(system):
-            pass
-        results.append(system.d.copy())
+        sim = Simulation(loads_model(line(joint, loads, static, clamp_b))).run()
+        results.append(sim.state.d.copy())
     assert np.abs(results[0] - results[1]).max() < 1e-12
-    assert np.abs(results[0] - System(loads_model(line("rigid", loads, static, clamp_b))).d
+    assert np.abs(results[0] - system(line("rigid", loads, static, clamp_b)).state.d
                   ).max() > 1e-6  # and the loads do deform it
 
 
@@ -143,10 +144,7 @@ def test_a_torque_about_the_axis_turns_the_outer_beam_alone():
     """Dynamics: a torque about the axis at B spins beam b about e1; beam a does not twist."""
     loads = ('[[loads]]\nat = "B"\nmoment = [5.0, 0.0, 0.0]\nhistory = "hat"\n'
              '[histories.hat]\nt = [0.0, 0.5, 1.0]\nvalue = [0.0, 1.0, 0.0]')
-    system = System(loads_model(line("revolute", loads, DYNAMIC)))
-    for _ in solve_dynamic(system):
-        pass
-    Ra, Rb = ends(system)
+    Ra, Rb = ends(Simulation(loads_model(line("revolute", loads, DYNAMIC))).run())
     spin = np.arctan2(Rb[2, 1], Rb[1, 1])  # rotation of b's end about e1
     assert abs(spin) > 0.5
     assert np.abs(Ra - np.eye(3)).max() < 1e-9

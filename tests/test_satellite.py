@@ -1,16 +1,18 @@
 """Satellite dynamics: central gravity, far field, libration, repositioning (THEORY §3–5,
 §8.14–8.17)."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from flexsat import load_model
+from flexsat import Simulation, SolverError, load_model
 from flexsat.farfield import FloatingFrame, kepler_step, rk4_step
 from flexsat.gravity import EXACT, FULL, TAYLOR2, gravity_forces
-from flexsat.simulate import System, reposition, set_initial_conditions, solve_dynamic
+from flexsat.solvers.dynamic import DynamicSolver
 
-from helpers import EXAMPLES, example, fd_tangent, randomize, rel_err
+from helpers import EXAMPLES, Probe, example, fd_tangent, randomize, rel_err
 
 MU, R1 = 3.984e14, 7.0e6
 N1 = np.sqrt(MU / R1**3)  # orbital rate of the lower orbit
@@ -20,11 +22,11 @@ def satellite(**analysis):
     return example("satellite-libration", **analysis)
 
 
-def libration_angle(system):
+def libration_angle(sim):
     """Signed angle about e3 from the local vertical Z/|Z| to the beam axis (THEORY §7.3)."""
-    axis = system.d[system.mesh.beams["beam"].slot_t[-1]] - \
-        system.d[system.mesh.beams["beam"].slot_t[0]]
-    p = system.frame.Z / np.linalg.norm(system.frame.Z)
+    s, nodes = sim.state, sim.mesh.beams["beam"]
+    axis = s.d[nodes.slot_t[-1]] - s.d[nodes.slot_t[0]]
+    p = s.Z / np.linalg.norm(s.Z)
     return np.arctan2(np.cross(p, axis)[2], p @ axis)
 
 
@@ -39,14 +41,19 @@ def libration_ode(t_end):
 def test_gravity_load_stiffness_is_symmetric_and_consistent(law):
     model = satellite()
     model.orbit["gravity"] = law
-    system = System(model)
-    set_initial_conditions(system)
-    randomize(system, np.random.default_rng(3), translation=2.0, rotation=0.3)
-    K_fd = fd_tangent(system, 0.0, residual=lambda: system.gravity()[0], eps=1e-2)
-    values = np.zeros(system.assembler.keep.size)
-    grav = system.gravity()[1]
-    values[-grav.size:] = grav
-    K = system.assembler.matrix(values).toarray()
+    probe = Probe(model)
+    eq, state = probe.equations, probe.state
+    DynamicSolver(eq, state, probe.integrator, model).set_initial_conditions()
+    randomize(probe, np.random.default_rng(3), translation=2.0, rotation=0.3)
+    values = np.empty(eq.n_values)
+
+    def gravity_residual():
+        r = np.zeros(probe.mesh.n_dofs)
+        eq["gravity"].add(state, 0.0, r, values[eq.slices["gravity"]])
+        return r
+
+    K_fd = fd_tangent(probe, 0.0, residual=gravity_residual, eps=1e-2)
+    K = eq.operator(state, 0.0, "gravity").toarray()  # the gravity blocks alone
     assert rel_err(K, K_fd) < 1e-6
     assert np.abs(K - K.T).max() <= 1e-14 * np.abs(K).max()  # THEORY §4.6: the seed's error
 
@@ -99,12 +106,13 @@ def test_rk4_far_field_converges_to_kepler_at_fourth_order():
 
 def test_circular_orbit_period_and_radius():
     """Kepler and RK4 (h = 10 s): the circular orbit closes after 5830 ± 1 s, radius constant."""
-    frame = FloatingFrame([R1, 0.0, 0.0], [0.0, 7544.1557, 0.0], 1.0, MU, "rk4")
+    frame = FloatingFrame(1.0, MU, "rk4")
+    state = SimpleNamespace(Z=np.array([R1, 0.0, 0.0]), V=np.array([0.0, 7544.1557, 0.0]))
     radii, angles = [], []
     for k in range(600):
-        frame.step(10.0 * k, 10.0, lambda t: np.zeros(3))
-        radii.append(np.linalg.norm(frame.Z))
-        angles.append(np.unwrap([0.0, np.arctan2(frame.Z[1], frame.Z[0])])[1])
+        frame.step(state, 10.0 * k, 10.0, lambda t: np.zeros(3))
+        radii.append(np.linalg.norm(state.Z))
+        angles.append(np.unwrap([0.0, np.arctan2(state.Z[1], state.Z[0])])[1])
     angles = np.unwrap(angles)
     period = np.interp(2 * np.pi, angles, 10.0 * np.arange(1, 601))
     assert period == pytest.approx(5830.0, abs=1.0)
@@ -115,13 +123,15 @@ def test_circular_orbit_period_and_radius():
 
 # ----------------------------------------------------------------------------- libration
 def run_libration(model, every=1):
-    system = System(model)
     times, angles = [], []
-    for k, (t, _) in enumerate(solve_dynamic(system)):
-        if k % every == 0:
-            times.append(t)
-            angles.append(libration_angle(system))
-    return np.array(times), np.array(angles), system
+
+    def keep(sim, result):
+        if sim.k % every == 0:
+            times.append(sim.time)
+            angles.append(libration_angle(sim))
+
+    sim = Simulation(model, hooks=[keep]).run()
+    return np.array(times), np.array(angles), sim
 
 
 def test_libration_follows_the_rigid_rod_equation():
@@ -139,14 +149,14 @@ def test_trapezoidal_rule_loses_the_stiff_satellite():
     """Newmark's trapezoidal rule (β = ¼, γ = ½) keeps λ(t) to 0.06° for an orbit, then the
     unresolved axial mode (h ω ≈ 2000) grows until Newton fails (near 8500 s; THEORY §9.2);
     generalized-α (ρ∞ = 0.9) damps it (previous test)."""
-    from flexsat.simulate import SolverError
-
-    system = System(satellite(t_end=11660.0, integrator="newmark"))
     angles, times = [], []
+
+    def keep(sim, result):
+        times.append(sim.time)
+        angles.append(libration_angle(sim))
+
     with pytest.raises(SolverError):
-        for t, _ in solve_dynamic(system):
-            times.append(t)
-            angles.append(libration_angle(system))
+        Simulation(satellite(t_end=11660.0, integrator="newmark"), hooks=[keep]).run()
     times = np.array(times)
     one_orbit = times <= 5830.0
     ode = libration_ode(times[-1])
@@ -168,10 +178,10 @@ def test_zero_initial_accelerations_are_less_accurate():
 
 # ----------------------------------------------------------------------------- frames
 def axial_strain(model, steps=30):
-    system = System(model)
-    for k, _ in zip(range(steps + 1), solve_dynamic(system)):
-        pass
-    return system.strain[:, 2].copy()
+    sim = Simulation(model)
+    for _ in range(steps):
+        sim.step()
+    return sim.equations["elastic"].strain[:, 2].copy()
 
 
 def test_the_floating_frame_keeps_the_digits_of_the_deformation():
@@ -192,20 +202,17 @@ def test_the_floating_frame_keeps_the_digits_of_the_deformation():
 
 def test_repositioning_changes_nothing_at_the_reset():
     """Inertial positions, velocities, accelerations (scheme variable and true) and strains."""
-    system = System(satellite(integrator="generalized-alpha"))
-    for k, _ in zip(range(20), solve_dynamic(system)):
-        pass
-    ig = system.integrator
-    system.d += np.array([3.0, -2.0, 1.0])  # an offset frame: the centre of mass at r ≠ 0
-    ig.d += np.array([3.0, -2.0, 1.0])
-    before = (system.frame.Z + system.d, system.frame.V + ig.v,
-              system.frame.gravity(system.frame.Z) + ig.a,
-              system.frame.gravity(system.frame.Z) + ig.acc, system.strain.copy())
-    reposition(system)
-    system.assemble(0.0)
-    after = (system.frame.Z + system.d, system.frame.V + ig.v,
-             system.frame.gravity(system.frame.Z) + ig.a,
-             system.frame.gravity(system.frame.Z) + ig.acc, system.strain)
+    sim = Simulation(satellite(integrator="generalized-alpha"))
+    for _ in range(19):
+        sim.step()
+    s, frame, strain = sim.state, sim.solver.frame, sim.equations["elastic"].strain
+    s.d += np.array([3.0, -2.0, 1.0])  # an offset frame: the centre of mass at r ≠ 0
+    s.d_n += np.array([3.0, -2.0, 1.0])
+    before = (s.Z + s.d, s.V + s.v, frame.gravity(s.Z) + s.a, frame.gravity(s.Z) + s.acc,
+              strain.copy())
+    sim.solver.reposition()
+    sim.equations.assemble(s, 0.0)
+    after = (s.Z + s.d, s.V + s.v, frame.gravity(s.Z) + s.a, frame.gravity(s.Z) + s.acc, strain)
     # round-off: 4 ε of each quantity's scale; for the strains, ε |x| / L_e ~ 1e-16·70/35
     for b, a, atol in zip(before, after, [4e-16 * np.abs(b).max() for b in before[:4]] + [1e-15]):
         assert np.allclose(a, b, rtol=0, atol=atol), (a - b)
@@ -214,16 +221,14 @@ def test_repositioning_changes_nothing_at_the_reset():
 def offset_run(model, reposition_first, offset=np.array([3.0, -2.0, 1.0])):
     """Start with the frame origin `offset` away from the centre of mass; optionally re-centre
     it at once. Returns the final inertial positions."""
-    system = System(model)
-    steps = solve_dynamic(system)
-    next(steps)  # initial conditions
-    system.d += offset
-    system.integrator.d += offset
+    sim = Simulation(model)  # the initial conditions
+    s = sim.state
+    s.d += offset
+    s.d_n += offset
     if reposition_first:
-        reposition(system)
-    for _ in steps:
-        pass
-    return system.frame.Z + system.d
+        sim.solver.reposition()
+    sim.run()
+    return s.Z + s.d
 
 
 def test_repositioning_with_gravity_differs_by_order_h_squared():

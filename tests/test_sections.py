@@ -117,8 +117,8 @@ def test_width_is_along_t1():
     for force, axis, I in (([0.0, -F, 0.0], 1, b * h**3 / 12), ([0.0, 0.0, F], 2, h * b**3 / 12)):
         model = loads_model(cantilever(length=L, elements=16, sec=sec, steps=1,
                                        tip=f"force = {force}", tolerance=1e-10))
-        system = simulate(model)
-        tip = system.d[system.mesh.points["tip"]] - model.points["tip"]
+        sim = simulate(model)
+        tip = sim.state.d[sim.mesh.points["tip"]] - model.points["tip"]
         expect = F * L**3 / (3 * E * I) + F * L / (k * G * b * h)
         assert abs(tip[axis]) == pytest.approx(expect, rel=2e-3), (axis, tip)
 

@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 
-from flexsat import load_model, loads_model, simulate
+from flexsat import Simulation, load_model, loads_model, simulate
 from flexsat.rotations import quat_to_matrix
-from flexsat.simulate import System, solve_static
 
 from helpers import EXAMPLES, cantilever, section
 
@@ -13,15 +12,16 @@ L, EI = 10.0, 100.0
 
 
 def solve(text):
-    system = System(loads_model(text))
-    history = list(solve_static(system))
-    return system, history
+    history = []
+    sim = Simulation(loads_model(text),
+                     hooks=[lambda sim, result: history.append((sim.time, result))]).run()
+    return sim, history
 
 
-def tip_state(system):
-    nodes = system.mesh.beams["beam"]
-    x = system.d[nodes.slot_t]
-    return x[-1] - x[0], quat_to_matrix(system.node_quaternions("beam")[-1])
+def tip_state(sim):
+    nodes = sim.mesh.beams["beam"]
+    x = sim.state.d[nodes.slot_t]
+    return x[-1] - x[0], quat_to_matrix(sim.node_quaternions("beam")[-1])
 
 
 def rollup(elements, moment):
@@ -31,25 +31,25 @@ def rollup(elements, moment):
 @pytest.mark.parametrize("elements", [2, 4, 16])
 def test_full_rollup_closes_the_circle(elements):
     """M = 2πEI/L: the tip returns to the root and the tip triad to the root triad."""
-    system, _ = solve(rollup(elements, 2 * np.pi * EI / L))
-    chord, tip_triad = tip_state(system)
+    sim, _ = solve(rollup(elements, 2 * np.pi * EI / L))
+    chord, tip_triad = tip_state(sim)
     assert np.linalg.norm(chord) < 1e-9 * L
-    root_triad = quat_to_matrix(system.mesh.beams["beam"].q0[0])
+    root_triad = quat_to_matrix(sim.mesh.beams["beam"].q0[0])
     assert np.abs(tip_triad - root_triad).max() < 1e-9
 
 
 def test_single_element_rollup_ends_at_minus_L():
     """One element, one-point rule: the chord follows the midpoint triad, rotated by π."""
-    system, _ = solve(rollup(1, 2 * np.pi * EI / L))
-    chord, _ = tip_state(system)
+    sim, _ = solve(rollup(1, 2 * np.pi * EI / L))
+    chord, _ = tip_state(sim)
     assert np.allclose(chord, [-L, 0.0, 0.0], atol=1e-9 * L)
 
 
 @pytest.mark.parametrize("elements", [2, 4, 16])
 def test_half_rollup_matches_discrete_closed_form(elements):
     """M = πEI/L: the tip lies at (0, L/(N sin(π/2N))) in (axis, bending) coordinates."""
-    system, _ = solve(rollup(elements, np.pi * EI / L))
-    chord, _ = tip_state(system)
+    sim, _ = solve(rollup(elements, np.pi * EI / L))
+    chord, _ = tip_state(sim)
     expected = [0.0, L / (elements * np.sin(np.pi / (2 * elements))), 0.0]
     assert np.allclose(chord, expected, rtol=0, atol=1e-9 * L)
 
@@ -57,8 +57,8 @@ def test_half_rollup_matches_discrete_closed_form(elements):
 def test_half_rollup_converges_to_the_semicircle_at_second_order():
     errors = []
     for n in (4, 8, 16, 32):
-        system, _ = solve(rollup(n, np.pi * EI / L))
-        errors.append(abs(tip_state(system)[0][1] - 2 * L / np.pi))
+        sim, _ = solve(rollup(n, np.pi * EI / L))
+        errors.append(abs(tip_state(sim)[0][1] - 2 * L / np.pi))
     orders = np.log2(np.array(errors[:-1]) / errors[1:])
     assert np.all(np.abs(orders - 2.0) < 0.05)
 
@@ -73,8 +73,8 @@ def test_no_shear_locking():
     for n in (4, 8, 16, 32):
         text = cantilever(length=length, elements=n, sec=sec, steps=1,
                           tip=f"force = [0.0, {P}, 0.0]")
-        system, _ = solve(text)
-        errors.append(abs(tip_state(system)[0][1] - exact) / exact)
+        sim, _ = solve(text)
+        errors.append(abs(tip_state(sim)[0][1] - exact) / exact)
     orders = np.log2(np.array(errors[:-1]) / errors[1:])
     assert np.all(np.abs(orders - 2.0) < 0.1), orders
     assert errors[-1] < 1e-3  # a locking element would be stiff by orders of magnitude
@@ -83,22 +83,21 @@ def test_no_shear_locking():
 def test_newton_converges_quadratically():
     """Near the solution one Newton step takes a residual of size s to one of size s²
     (THEORY §8.6): perturb the converged 45° bend by s times a fixed random direction."""
-    system = System(load_model(EXAMPLES / "bend45.toml"))
-    for _ in solve_static(system):
-        pass
-    solution = system.snapshot()
-    direction = np.random.default_rng(5).normal(size=system.mesh.n_dofs)
-    direction[system.mesh.fixed] = 0.0
-    free = system.assembler.free
+    sim = Simulation(load_model(EXAMPLES / "bend45.toml")).run()
+    eq, state = sim.equations, sim.state
+    solution = state.configuration()
+    direction = np.random.default_rng(5).normal(size=sim.mesh.n_dofs)
+    direction[sim.mesh.fixed] = 0.0
+    free = eq.free
     after = []
     for s in (1e-3, 1e-4, 1e-5):
-        system.restore(solution)
-        system.update(s * direction)
-        r, values, _ = system.assemble(1.0)
-        delta = np.zeros(system.mesh.n_dofs)
-        delta[free] = system.assembler.solve(values, -r[free])
-        system.update(delta)
-        after.append(np.linalg.norm(system.assemble(1.0)[0][free]))
+        state.restore_configuration(solution)
+        eq.update(state, s * direction)
+        r, values, _ = eq.assemble(state, 1.0)
+        delta = np.zeros(sim.mesh.n_dofs)
+        delta[free] = eq.solve(values, -r[free])
+        eq.update(state, delta)
+        after.append(np.linalg.norm(eq.assemble(state, 1.0)[0][free]))
     orders = np.log10(np.array(after[:-1]) / after[1:])
     assert np.all(np.abs(orders - 2.0) < 0.1), (after, orders)
 
@@ -162,7 +161,7 @@ type = "static"
 steps = 1
 tolerance = 1e-12
 """
-    system, _ = solve(text)
+    sim, _ = solve(text)
 
     def flexibility(length):
         # one-point elements: nodal rotations exact, deflection = trapezoidal rule of θ(x),
@@ -170,10 +169,10 @@ tolerance = 1e-12
         return length**3 / (3 * EI) * (1 - 1 / (4 * n**2)) + length / 1e4
 
     expected = P / (1 / flexibility(L) + 1 / flexibility(1.5 * L))
-    deflection = system.d[system.mesh.points["H"], 1]
+    deflection = sim.state.d[sim.mesh.points["H"], 1]
     assert deflection == pytest.approx(expected, rel=1e-6)
     # both ends share the position but not the rotation
-    ql, qr = system.node_quaternions("left")[-1], system.node_quaternions("right")[-1]
+    ql, qr = sim.node_quaternions("left")[-1], sim.node_quaternions("right")[-1]
     assert not np.allclose(quat_to_matrix(ql), quat_to_matrix(qr), atol=1e-9)
 
 
@@ -220,16 +219,17 @@ def test_pin_is_a_hinge_to_the_ground():
     """Two beams clamped at their far ends and pinned where they meet: a moment on one beam's
     end at the pin bends that beam alone, exactly as if the other beam were absent, and the
     pinned–clamped rotation approaches M L / (4 EI)."""
-    system, _ = solve(PINNED)
+    sim, _ = solve(PINNED)
     alone = PINNED.replace('from = "A"\nto = "P"', 'from = "A"\nto = "Q"').replace(
         "A = [0.0, 0.0, 0.0]", "A = [0.0, 0.0, 0.0]\nQ = [5.0, 1.0, 0.0]").replace(
         'type = "clamp"\nat = "A"', 'type = "clamp"\nat = "A"\n[[joints]]\ntype = "clamp"\n'
                                     'at = "Q"')
     single, _ = solve(alone)
-    assert np.allclose(system.d[system.mesh.points["P"]], [L, 0.0, 0.0], atol=1e-15)
-    beams = system.mesh.beams  # rotations from the reference of the two ends at the pin
-    left, right = system.qR[beams["left"].slot_r[-1]], system.qR[beams["right"].slot_r[0]]
+    assert np.allclose(sim.state.d[sim.mesh.points["P"]], [L, 0.0, 0.0], atol=1e-15)
+    beams = sim.mesh.beams  # rotations from the reference of the two ends at the pin
+    qR = sim.state.qR
+    left, right = qR[beams["left"].slot_r[-1]], qR[beams["right"].slot_r[0]]
     assert np.abs(left[:3]).max() < 1e-14  # the left beam is not loaded
-    reference = single.qR[single.mesh.beams["right"].slot_r[0]]
+    reference = single.state.qR[single.mesh.beams["right"].slot_r[0]]
     assert np.allclose(right, reference, rtol=0, atol=1e-15)
     assert 2 * right[2] == pytest.approx(1e-3 * L / (4 * EI), rel=2e-2)

@@ -81,7 +81,7 @@ def test_element_stiffness_matches_finite_differences(seed):
     K, K_fd = tangent(sys, 1.0), fd_tangent(sys, 1.0)
     assert rel_err(K, K_fd) < 1e-6
     # the random state is far from the reference: a real test of the geometric terms
-    assert np.abs(sys.stress).max() > 10.0
+    assert np.abs(sys.equations["elastic"].stress).max() > 10.0
 
 
 @pytest.mark.parametrize("name", LOADS)
