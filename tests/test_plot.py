@@ -1,4 +1,4 @@
-"""flexsat plot (MODEL_FORMAT.md §2): every kind renders for a static and a dynamic results file,
+"""flexsat plot (docs/plot.md): every kind renders for a static and a dynamic results file,
 the options work, and bad input is one line on stderr with exit code 2."""
 
 import shutil
@@ -12,8 +12,8 @@ from matplotlib.figure import Figure
 
 from flexsat import Results, load_model, loads_model, simulate
 from flexsat.cli import main
-from flexsat.post import plot
-from flexsat.post.orbit import libration_angle
+from flexsat.post import orbit, orbit_plots, plot
+from flexsat.post.data import nearest_steps
 
 from helpers import EXAMPLES
 
@@ -97,18 +97,22 @@ def test_orbit_kinds_render(satellite_h5, kind, options, suffix, tmp_path, capsy
 
 
 def test_fold_degrees():
-    assert plot.fold_degrees([0.0, 45.0, 90.0, -90.0, 100.0, -100.0, 270.0, 180.0, 360.5]) \
+    assert orbit.fold_degrees([0.0, 45.0, 90.0, -90.0, 100.0, -100.0, 270.0, 180.0, 360.5]) \
         == pytest.approx([0.0, 45.0, 90.0, 90.0, -80.0, 80.0, 90.0, 0.0, 0.5])
-    t, y = plot.break_wraps([0, 1, 2, 3], [80.0, 89.0, -88.0, -80.0])
+    t, y = orbit_plots.break_wraps([0, 1, 2, 3], [80.0, 89.0, -88.0, -80.0])
     assert np.isnan(t[2]) and np.isnan(y[2]) and len(t) == 5  # no line across the axes
 
 
 def test_libration_angle_and_reference(satellite_h5):
     with Results(satellite_h5) as r:
-        _, lam = plot.libration_series(r)
-        assert np.array_equal(lam, libration_angle(r))  # the post.orbit definition
+        _, lam = orbit.libration_series(r)
+        x, Z = r.beam("beam").position, r.file["frame/position"][()]
+        chord = x[:, -1] - x[:, 0]  # from the local vertical Z/|Z| to the chord, about e3
+        assert lam == pytest.approx([np.arctan2(np.cross(z, c)[2], z @ c)
+                                     for z, c in zip(Z, chord)], abs=1e-14)
+        assert orbit.libration_angle(Z[0], chord[0]) == pytest.approx(lam[0], abs=1e-15)
         assert np.degrees(lam[0]) == pytest.approx(45.0, abs=1e-9)  # beam at 45° to Z(0) = e1
-        _, ode = plot.libration_reference(r)
+        _, ode = orbit.libration_reference(r)
         assert ode[0] == pytest.approx(lam[0], abs=1e-12)
         assert np.degrees(np.abs(lam - ode)).max() < 0.01  # rigid-rod equation 5.4, 600 s
         assert np.degrees(lam[-1]) < 40.0  # and it did librate
@@ -134,7 +138,7 @@ def test_orbit_plot(satellite_h5):
         path, hist = fig.axes[:2]
         assert path.get_aspect() == 1.0  # equal scale
         discs = [p for p in path.patches if isinstance(p, Circle)]
-        assert len(discs) == 1 and discs[0].radius == plot.EARTH_RADIUS  # r = 7e6 > 6.371e6
+        assert len(discs) == 1 and discs[0].radius == orbit_plots.EARTH_RADIUS  # r = 7e6 > 6.371e6
         Z = r.file["frame/position"][()]
         far = path.lines[0]
         assert np.array_equal(far.get_xdata(), Z[:, 0]) and far.get_label() == "far field Z(t)"
@@ -211,9 +215,9 @@ def test_python_api(dynamic_h5, tmp_path):
     with Results(dynamic_h5) as r:
         for kind in KINDS:
             assert isinstance(plot.plot(r, kind), Figure)
-        assert plot.nearest_steps(r, "0,1.04,2") == [0, 10, 20]  # dt = 0.1, every step written
-        assert plot.nearest_steps(r, [2.0, 2.0, 0.01]) == [0, 20]  # sorted, each step once
-        assert len(plot.nearest_steps(r, None)) == 9  # default: 9 evenly spaced
+        assert nearest_steps(r, "0,1.04,2") == [0, 10, 20]  # dt = 0.1, every step written
+        assert nearest_steps(r, [2.0, 2.0, 0.01]) == [0, 20]  # sorted, each step once
+        assert len(nearest_steps(r, None)) == 9  # default: 9 evenly spaced
         fig = plot.snapshots(r, times="0,1,2", plane="12")
         labels = sorted(t.get_text() for t in fig.axes[0].texts)
         assert labels == ["t = 0", "t = 1", "t = 2"]

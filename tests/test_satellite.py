@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 from flexsat import load_model
 from flexsat.farfield import FloatingFrame, kepler_step, rk4_step
 from flexsat.gravity import EXACT, FULL, TAYLOR2, gravity_forces
+from flexsat.post import orbit
 from flexsat.simulate import System, reposition, set_initial_conditions, solve_dynamic
 
 from helpers import EXAMPLES, example, fd_tangent, randomize, rel_err
@@ -21,11 +22,9 @@ def satellite(**analysis):
 
 
 def libration_angle(system):
-    """Signed angle about e3 from the local vertical Z/|Z| to the beam axis (THEORY §7.3)."""
-    axis = system.d[system.mesh.beams["beam"].slot_t[-1]] - \
-        system.d[system.mesh.beams["beam"].slot_t[0]]
-    p = system.frame.Z / np.linalg.norm(system.frame.Z)
-    return np.arctan2(np.cross(p, axis)[2], p @ axis)
+    """Signed angle about e3 from the local vertical Z/|Z| to the beam's chord."""
+    slots = system.mesh.beams["beam"].slot_t
+    return orbit.libration_angle(system.frame.Z, system.d[slots[-1]] - system.d[slots[0]])
 
 
 def libration_ode(t_end):
@@ -252,16 +251,15 @@ def test_orbit_transfer(tmp_path):
     """Hohmann transfer 7e6 → 1.643e7 with the seed's impulses: final orbit within 0.5 % of
     1.643e7 with e < 1e-3; on the upper orbit the couple leaves a libration of about 70°."""
     from flexsat import Results, simulate
-    from flexsat.post.orbit import libration_angle, osculating_elements
 
     simulate(load_model(EXAMPLES / "orbit-transfer.toml"), output=tmp_path / "t.h5")
     with Results(tmp_path / "t.h5") as r:
         Z, V = r.file["frame/position"][()], r.file["frame/velocity"][()]
-        final = osculating_elements(Z[-1], V[-1], MU)
+        final = orbit.osculating_elements(Z[-1], V[-1], MU)
         assert final["semi_major_axis"][0] == pytest.approx(1.643e7, rel=5e-3)
         assert final["eccentricity"][0] < 1e-3
         upper = r.time > 12200.0
-        lam = (np.degrees(libration_angle(r)[upper]) + 90.0) % 180.0 - 90.0
+        lam = orbit.fold_degrees(np.degrees(orbit.libration_series(r)[1][upper]))
         assert np.abs(lam).max() == pytest.approx(70.0, abs=2.0)
 
 

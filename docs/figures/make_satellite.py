@@ -24,7 +24,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from flexsat import Results, load_model, simulate
-from flexsat.post import plot
+from flexsat.post import orbit, orbit_plots, plot
 
 HERE = Path(__file__).resolve().parent
 EXAMPLES = files("flexsat") / "examples"
@@ -57,26 +57,26 @@ def figure_5_3b(runs, rho_inf):
     first = runs[min(runs)]
     t_end = first.time[-1]
     dense = np.linspace(0.0, t_end, 3000)
-    _, ode = plot.libration_reference(first, dense)
+    _, ode = orbit.libration_reference(first, dense)
     for dt, results in runs.items():
-        t, lam = plot.libration_series(results)
-        deg = plot.fold_degrees(np.degrees(lam))
-        top.plot(*plot.break_wraps(t, deg), color=COLORS[dt], lw=2.6 if dt == min(runs) else 1.3,
-                 label=f"flexsat, dt = {dt:g} s")
-        _, ref = plot.libration_reference(first, t)
-        error = plot.fold_degrees(np.degrees(lam - ref))
+        t, lam = orbit.libration_series(results)
+        deg = orbit.fold_degrees(np.degrees(lam))
+        top.plot(*orbit_plots.break_wraps(t, deg), color=COLORS[dt],
+                 lw=2.6 if dt == min(runs) else 1.3, label=f"flexsat, dt = {dt:g} s")
+        _, ref = orbit.libration_reference(first, t)
+        error = orbit.fold_degrees(np.degrees(lam - ref))
         worst = np.abs(error).max()
         bottom.plot(t, error, color=COLORS[dt], lw=1.3,
                     label=f"dt = {dt:g} s, max |difference| = {worst:.2g}°")
         print(f"  dt = {dt:g}: max |λ - eq. 5.4| = {worst:.3f} deg")
-    top.plot(*plot.break_wraps(dense, plot.fold_degrees(np.degrees(ode))), color="black",
+    top.plot(*orbit_plots.break_wraps(dense, orbit.fold_degrees(np.degrees(ode))), color="black",
              lw=1.0, ls=(0, (5, 3)), label="rigid rod, eq. 5.4")
     top.set_ylim(-92, 92)
     top.set_yticks(np.arange(-90, 91, 30))
-    top.set_ylabel(plot.LIBRATION_LABEL)
+    top.set_ylabel(orbit_plots.LIBRATION_LABEL)
     top.grid(True, alpha=0.3)
     top.legend(loc="upper left", fontsize="small", framealpha=0.95)
-    plot.period_axis(top, first, "orbits")
+    orbit_plots.period_axis(top, first, "orbits")
     bottom.axhline(0.0, color="0.5", lw=0.6)
     bottom.set_ylabel("flexsat − eq. 5.4\n(deg)")
     bottom.set_xlabel("time (s)")

@@ -1,1 +1,2 @@
-"""Post-processing of results files: plots (``flexsat plot``)."""
+"""Post-processing of results files: plots (``flexsat plot``), movies (``flexsat animate``) and
+VTK export (``flexsat export``)."""

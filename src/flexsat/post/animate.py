@@ -1,13 +1,13 @@
 """Animation of a results file (``flexsat animate RESULTS.h5 -o MOVIE.gif|.mp4``).
 
 The deformed beams at the written steps, one frame each, drawn as the ``snapshots`` plot draws a
-shape (:mod:`flexsat.post.plot`: the same planes, observers, equal scale and titles), with the
+shape (:mod:`flexsat.post.figure`: the same planes, observers, equal scale and titles), with the
 initial shape in light grey and the time of the frame in a corner. The axes keep the limits of
 the whole motion, so the frames line up.
 
 GIF through Pillow (matplotlib's PillowWriter; Pillow comes with matplotlib), MP4 through ffmpeg
 when the suffix is ``.mp4`` (an error naming ffmpeg when it is not on PATH). Figures are made
-without pyplot, as in :mod:`flexsat.post.plot`.
+without pyplot.
 """
 
 import shutil
@@ -17,7 +17,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ..errors import ModelError
-from . import plot as P
+from .data import beam_names, dataset, fail, is_static, observer_field, steps
+from .figure import bounds, finish_space, parse_plane, project, space_axes, title, view_text
 
 FORMATS = (".gif", ".mp4")
 DEFAULT_FPS = 20
@@ -29,10 +30,10 @@ def frame_steps(n, every=None, max_frames=MAX_FRAMES):
     down to ``max_frames``); the last step is always drawn."""
     if every is None:
         every = max(1, int(np.ceil((n - 1) / max(1, max_frames - 1)))) if n > 1 else 1
-    steps = list(range(0, n, every))
-    if steps[-1] != n - 1:
-        steps.append(n - 1)
-    return steps
+    drawn = list(range(0, n, every))
+    if drawn[-1] != n - 1:
+        drawn.append(n - 1)
+    return drawn
 
 
 def _check_output(path):
@@ -63,22 +64,20 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
     if fps is None:
         fps = DEFAULT_FPS
     if not np.isfinite(fps) or fps <= 0:
-        P._fail(results, "--fps", f"{fps!r} is not a positive number of frames per second")
+        fail(results, "--fps", f"{fps!r} is not a positive number of frames per second")
     if every is not None and (int(every) != every or every < 1):
-        P._fail(results, "--every", f"{every!r} is not a positive whole number")
-    axes = P.parse_plane(results, plane)
-    field = P._observer(results, observer)
-    if "beams" not in results.file or not len(results.file["beams"]):
-        P._fail(results, "animate", "the file has no /beams, which the animation needs")
-    beams = [P._get(results, f"beams/{name}/{field}", "animate")
-             for name in results.file["beams"]]
-    n = P._steps(results, *beams)
-    steps = frame_steps(n, None if every is None else int(every), max_frames)
+        fail(results, "--every", f"{every!r} is not a positive whole number")
+    axes = parse_plane(results, plane)
+    field = observer_field(results, observer)
+    beams = [dataset(results, f"beams/{name}/{field}", "animate")
+             for name in beam_names(results, "animate")]
+    n = steps(results, *beams)
+    drawn = frame_steps(n, None if every is None else int(every), max_frames)
     t = results.time[:n]
-    shapes = [P._project(b[:n], axes) for b in beams]  # (n, k, 2 or 3) each
-    lo, hi = P._bounds(np.concatenate([s.reshape(-1, s.shape[-1]) for s in shapes]))
+    shapes = [project(b[:n], axes) for b in beams]  # (n, k, 2 or 3) each
+    lo, hi = bounds(shapes)
 
-    fig, ax = P._space_axes(axes, lo, hi)
+    fig, ax = space_axes(axes, lo, hi)
     FigureCanvasAgg(fig)
     # the whole motion's extent, so that every frame has the same axes
     ax.plot(*np.array([lo, hi]).T, alpha=0.0)
@@ -86,11 +85,9 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
         ax.plot(*s[0].T, color="0.75", lw=1.2, ls=(0, (4, 2)), zorder=1)
     lines = [ax.plot(*s[0].T, color="tab:blue", lw=2.2, solid_capstyle="round", zorder=2)[0]
              for s in shapes]
-    what = f"{P._where_text(axes)}, {observer} observer"
-    name = P._model_name(results)
-    P._finish_space(fig, ax, axes, lo, hi, f"{name + ': ' if name else ''}deformed shape\n"
-                    f"{what}")
-    symbol = "λ" if P.is_static(results) else "t"
+    finish_space(fig, ax, axes, lo, hi, title(results, "deformed shape\n"
+                                              + view_text(axes, observer)))
+    symbol = "λ" if is_static(results) else "t"
     if axes is None:  # 3d: the axes' corner may lie outside the cropped figure
         label = fig.text(0.01, 0.01, "", ha="left", va="bottom", fontsize="small",
                          family="monospace")
@@ -109,7 +106,7 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
     writer = _writer(suffix, fps)
     try:
         with writer.saving(fig, str(output), dpi):
-            for k in steps:
+            for k in drawn:
                 for line, s in zip(lines, shapes):
                     if axes is None:
                         line.set_data_3d(*s[k].T)
@@ -119,4 +116,4 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
                 writer.grab_frame()
     except OSError as exc:
         raise ModelError("-o", f"cannot write the movie {output}: {exc}") from None
-    return len(steps)
+    return len(drawn)

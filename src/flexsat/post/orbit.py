@@ -1,17 +1,71 @@
-"""Orbit post-processing: libration angle and osculating orbit of the far field (THEORY §7.3)."""
+"""Orbit post-processing of a satellite run: the libration angle of a beam against the local
+vertical, the rigid-rod libration equation for comparison, and the osculating orbit of the far
+field (Z, Ż)."""
 
 import numpy as np
 
+from .data import beam_names, dataset, fail, orbit_mu, steps
 
-def libration_angle(results, beam=None):
-    """λ(t): the signed angle about e3 from the local vertical Z/|Z| to the beam's axis (the
-    chord from its first to its last node), in radians."""
-    beam = beam or results.beams[0]
-    x = results.beam(beam).position
-    axis = x[:, -1] - x[:, 0]
-    Z = results.file["frame/position"][()]
-    p = Z / np.linalg.norm(Z, axis=1)[:, None]
-    return np.arctan2(np.cross(p, axis)[:, 2], np.einsum("ti,ti->t", p, axis))
+
+def libration_angle(Z, chord):
+    """λ: the signed angle about e3 from the local vertical Z/|Z| to ``chord``, in radians;
+    ``Z`` and ``chord`` (..., 3)."""
+    Z, chord = np.asarray(Z, dtype=float), np.asarray(chord, dtype=float)
+    p = Z / np.linalg.norm(Z, axis=-1, keepdims=True)
+    return np.arctan2(np.cross(p, chord)[..., 2], np.einsum("...i,...i->...", p, chord))
+
+
+def fold_degrees(angle):
+    """An angle in degrees folded into (−90°, 90°]: the beam is symmetric, so λ and λ ± 180°
+    are the same attitude."""
+    return 90.0 - np.mod(90.0 - np.asarray(angle, dtype=float), 180.0)
+
+
+def libration_series(results, beam=None):
+    """(t, λ) of every written step: λ, in radians, the :func:`libration_angle` of the beam's
+    chord (first to last node; default beam: the file's first); needs a run with an [orbit]."""
+    orbit_mu(results, "libration")
+    beam = beam or beam_names(results, "libration")[0]
+    x = dataset(results, f"beams/{beam}/position", "libration")
+    Z = dataset(results, "frame/position", "libration")
+    n = steps(results, x, Z)
+    return results.time[:n], libration_angle(Z[:n], x[:n, -1] - x[:n, 0])
+
+
+def libration_reference(results, t=None, beam=None):
+    """λ(t) in radians of the rigid-rod libration equation
+
+        λ̈ = −(3μ / (2|Z|³)) sin 2λ,
+
+    with |Z(t)| interpolated (cubic spline) from the file's far field, integrated by
+    ``solve_ivp`` (rtol 1e-10) from the file's λ(0) and λ̇(0) = ω(0) − |Ż(0)|/|Z(0)|, where ω(0)
+    is the beam chord's own initial turn rate about e3 (zero for a beam at rest in the inertial
+    frame). ``t``: where to evaluate it (default: the written times)."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    mu = orbit_mu(results, "libration")
+    beam = beam or beam_names(results, "libration")[0]
+    times, lam = libration_series(results, beam)
+    Z = dataset(results, "frame/position", "libration")[: len(times)]
+    V = dataset(results, "frame/velocity", "libration")[0]
+    x = dataset(results, f"beams/{beam}/position", "libration")[0]
+    v = dataset(results, f"beams/{beam}/velocity", "libration")[0]
+    if len(times) < 2:
+        fail(results, "libration", "the reference needs at least two written steps")
+    chord, chord_rate = x[-1] - x[0], v[-1] - v[0]
+    turn = float(np.cross(chord, chord_rate)[2] / (chord @ chord))
+    y0 = [float(lam[0]), turn - float(np.linalg.norm(V) / np.linalg.norm(Z[0]))]
+    radius = CubicSpline(times, np.linalg.norm(Z, axis=1))
+
+    def rhs(s, y):
+        return [y[1], -1.5 * mu / float(radius(s)) ** 3 * np.sin(2.0 * y[0])]
+
+    t = times if t is None else np.asarray(t, dtype=float)
+    sol = solve_ivp(rhs, (times[0], times[-1]), y0, rtol=1e-10, atol=1e-12, dense_output=True)
+    if not sol.success:
+        fail(results, "--reference", f"the libration equation did not integrate: {sol.message}")
+    return t, sol.sol(t)[0]
 
 
 def osculating_elements(Z, V, mu):
@@ -23,3 +77,12 @@ def osculating_elements(Z, V, mu):
     e = np.cross(V, h) / mu - Z / r[:, None]
     return {"radius": r, "semi_major_axis": -mu / (2 * energy),
             "eccentricity": np.linalg.norm(e, axis=1)}
+
+
+def initial_period(results, kind="libration"):
+    """The period of the osculating orbit of the file's first step (None if not elliptic)."""
+    mu = orbit_mu(results, kind)
+    Z0 = dataset(results, "frame/position", kind)[0]
+    V0 = dataset(results, "frame/velocity", kind)[0]
+    a = osculating_elements(Z0, V0, mu)["semi_major_axis"][0]
+    return 2.0 * np.pi * np.sqrt(a**3 / mu) if a > 0 else None

@@ -28,14 +28,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import ModelError
+from .data import beam_names, fail, steps
 
 VTK_LINE = 3
 
 _TYPES = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64", np.dtype("u1"): "UInt8"}
-
-
-def _fail(results, key, message):
-    raise ModelError(key, message, file=str(results.file.filename))
 
 
 def _data_array(name, values, binary, indent="        ", tuples=False):
@@ -88,16 +85,14 @@ class _Beams:
 
     def __init__(self, results):
         file = results.file
-        if "beams" not in file or not len(file["beams"]):
-            _fail(results, "--vtk", "the file has no /beams, which the VTK export needs")
-        self.names = list(file["beams"])
+        self.names = beam_names(results, "--vtk")
         self.data = {}
         present = {key: True for key in self.OPTIONAL}
         for name in self.names:
             group = file["beams"][name]
             for key in self.REQUIRED:
                 if key not in group:
-                    _fail(results, "--vtk", f"the file has no /beams/{name}/{key}, which the "
+                    fail(results, "--vtk", f"the file has no /beams/{name}/{key}, which the "
                           "VTK export needs")
             for key in self.OPTIONAL:
                 present[key] &= key in group
@@ -106,10 +101,8 @@ class _Beams:
                          for key in self.REQUIRED + tuple(self.optional)}
                   for name in self.names}
         # a running file may be mid-step: take the steps that every dataset holds
-        self.steps = min([len(results.time)] + [len(v) for a in arrays.values()
-                                                for key, v in a.items() if key != "reference"])
-        if self.steps == 0:
-            _fail(results, "/time", "the file holds no written step")
+        self.steps = steps(results, *(v for a in arrays.values() for key, v in a.items()
+                                      if key != "reference"))
         self.arrays = arrays
         self.nodes = [len(arrays[name]["reference"]) for name in self.names]
 
