@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from flexsat import loads_model
-from flexsat.cli import _inertia, main
+from flexsat.cli import main
 from flexsat.mesh import build_mesh
+from flexsat.properties import mass_properties
 
 L1, L2 = 4.0, 3.0  # an L of two beams: (0,0,0) -> (L1,0,0) -> (L1,L2,0)
 RHOA, RHOJ1, RHOJ2 = 2.0, 0.03, 0.05  # rhoJ3 = rhoJ1 + rhoJ2
@@ -85,7 +86,7 @@ def closed_form():
 
 
 def test_inertia_tensor():
-    mass, com, inertia = _inertia(build_mesh(loads_model(model_text())))
+    mass, com, inertia = mass_properties(build_mesh(loads_model(model_text())))
     mass0, com0, inertia0 = closed_form()
     assert mass == pytest.approx(mass0, rel=1e-14)
     np.testing.assert_allclose(com, com0, rtol=1e-14)

@@ -1,4 +1,4 @@
-"""Command line (MODEL_FORMAT.md §2): a thin shell over the Python API.
+"""Command line: a thin shell over the Python API.
 
 Commands: run, check, plot, info, examples, export, animate (docs/cli.md).
 
@@ -14,102 +14,57 @@ import numpy as np
 
 from .mesh import build_mesh
 from .model import ModelError, load_model
+from .properties import highest_frequency, mass_properties, time_step_advice
 
 
-def _inertia(mesh):
-    """Mass, centre of mass and inertia tensor about it (reference configuration, global
-    axes), by the inertia quadrature of the solver (THEORY §4.7): the Gauss points of every
-    element (mass weight·rhoA at N·X, rotary inertia weight·Λ0 J Λ0^T) and the [[masses]]."""
-    from .rotations import quats_to_matrices
-
-    ip = mesh.inertia
-    m = ip.weight * ip.rhoA
-    x = np.einsum("pi,pij->pj", ip.N, mesh.X[ip.slot_t])
-    mass = float(m.sum())
-    com = m @ x / mass
-    r = x - com
-    inertia = np.eye(3) * float(m @ np.einsum("pi,pi->p", r, r)) - np.einsum("p,pi,pj->ij", m,
-                                                                              r, r)
-    R = quats_to_matrices(ip.q0)
-    inertia += np.einsum("p,pij,pjk,plk->il", ip.weight, R, ip.J, R)
-    inertia = 0.5 * (inertia + inertia.T)
-    inertia[np.abs(inertia) <= 1e-12 * np.abs(inertia).max()] = 0.0  # round-off (and -0)
-    return mass, com, inertia
+def _beam_of(mesh, element):
+    """The name of the beam that ``element`` belongs to."""
+    return next(name for name, nodes in mesh.beams.items() if element in nodes.elements)
 
 
-def _highest_frequency(model, mesh):
-    """(ω_max, what, beam, element length): the stiffest element mode, estimated per element
-    from the wave speeds over half an element, 2/L_e·sqrt(stiffness/inertia) — axial and shear
-    (EA, GA/rhoA), torsion (GJ/rhoJ3), rotary bending (EI/rhoJ) — and the shear–rotation mode
-    of a uniform rotation of the element, sqrt(GA/rhoJ), which is independent of L_e and is
-    the highest one in elements longer than the section's radius of gyration."""
-    C, J, rhoA, L = mesh.C, mesh.J, mesh.rhoA, mesh.length  # C: GA1, GA2, EA, EI1, EI2, GJ
-    with np.errstate(divide="ignore", invalid="ignore"):
-        wave = (2.0 / L)[:, None]
-        candidates = {
-            "axial waves (EA/rhoA)": wave[:, 0] * np.sqrt(C[:, 2] / rhoA),
-            "shear waves (GA/rhoA)": wave[:, 0] * np.sqrt(np.maximum(C[:, 0], C[:, 1]) / rhoA),
-            "torsion waves (GJ/rhoJ3)": wave[:, 0] * np.sqrt(C[:, 5] / J[:, 2]),
-            "rotary bending waves (EI/rhoJ)": np.max(wave * np.sqrt(C[:, 3:5] / J[:, :2]),
-                                                     axis=1),
-            "shear-rotation (GA/rhoJ)": np.max(np.sqrt(C[:, :2] / J[:, :2]), axis=1),
-        }
-    best = (0.0, "", 0)
-    for what, w in candidates.items():
-        w = np.where(np.isfinite(w), w, 0.0)
-        e = int(np.argmax(w))
-        if w[e] > best[0]:
-            best = (float(w[e]), what, e)
-    w, what, e = best
-    beam = next(name for name, nodes in mesh.beams.items() if e in nodes.elements)
-    return w, what, beam, float(L[e])
+_NOTES = {
+    "unstable": "  note: Newmark with 2 beta < gamma is stable only for dt·ω <= {limit:.3g}: this "
+                "dt is unstable (use beta = 0.25, gamma = 0.5)",
+    "damped": "  note: modes with dt·ω >> 1 are not resolved; the integrator's numerical damping "
+              "removes them",
+    "undamped": "  note: the trapezoidal rule is stable but does not resolve modes with dt·ω >> 1 "
+                "(they ring undamped); consider integrator = \"generalized-alpha\" with "
+                "rho_inf < 1",
+}
 
 
 def _time_step_hint(model, mesh):
     """Lines on dt·ω_max, the resolution (and for a conditionally stable Newmark scheme the
     stability) of the stiffest element mode."""
-    a = model.analysis
-    w, what, beam, length = _highest_frequency(model, mesh)
-    if w == 0.0:
+    dt = model.analysis.dt
+    mode = highest_frequency(mesh)
+    if mode.omega == 0.0:
         return []
-    product = a.dt * w
-    lines = [(f"dt·ω_max   {product:.3g}  (dt {a.dt:.6g}; ω_max ≈ {w:.4g} rad/s, {what}, "
-              f"beam {beam!r}, element length {length:.6g})")]
-    if a.integrator == "newmark" and 2.0 * a.beta < a.gamma:  # only conditionally stable
-        limit = 1.0 / np.sqrt(a.gamma / 2.0 - a.beta)  # Hughes, The Finite Element Method, ch. 9
-        if product > limit:
-            lines.append(f"  note: Newmark with 2 beta < gamma is stable only for dt·ω <= "
-                         f"{limit:.3g}: this dt is unstable (use beta = 0.25, gamma = 0.5)")
-            return lines
-    if product > 1.0:
-        damped = (a.integrator == "generalized-alpha" and a.rho_inf < 1.0) or \
-            (a.integrator == "newmark" and a.gamma > 0.5)
-        if damped:
-            lines.append("  note: modes with dt·ω >> 1 are not resolved; the integrator's "
-                         "numerical damping removes them")
-        else:
-            lines.append("  note: the trapezoidal rule is stable but does not resolve modes "
-                         "with dt·ω >> 1 (they ring undamped); consider integrator = "
-                         "\"generalized-alpha\" with rho_inf < 1")
+    advice = time_step_advice(model.analysis, mode.omega)
+    lines = [(f"dt·ω_max   {advice.product:.3g}  (dt {dt:.6g}; ω_max ≈ {mode.omega:.4g} rad/s, "
+              f"{mode.mode}, beam {_beam_of(mesh, mode.element)!r}, element length "
+              f"{mesh.length[mode.element]:.6g})")]
+    if advice.verdict in _NOTES:
+        lines.append(_NOTES[advice.verdict].format(limit=advice.limit))
     return lines
 
 
 def _summary(model, mesh):
-    mass, com, inertia = _inertia(mesh)
+    mass, centre, inertia = mass_properties(mesh)
+    inertia = np.where(np.abs(inertia) <= 1e-12 * np.abs(inertia).max(), 0.0, inertia)  # round-off
     free = int(np.count_nonzero(~mesh.fixed))
     e = int(np.argmin(mesh.length))
-    shortest = next(name for name, nodes in mesh.beams.items() if e in nodes.elements)
     rows = [f"[{', '.join(f'{v:12.6g}' for v in row)}]" for row in inertia]
     lines = [
         f"model      {model.name}" + (f" — {model.description}" if model.description else ""),
         f"analysis   {model.analysis.type}",
         f"beams      {len(model.beams)}  ({', '.join(b.name for b in model.beams)})",
         f"nodes      {mesh.n_trans} (translation slots), {mesh.n_rot} rotation slots",
-        f"elements   {mesh.n_elements}, shortest {mesh.length[e]:.6g} (beam {shortest!r})",
+        f"elements   {mesh.n_elements}, shortest {mesh.length[e]:.6g} (beam {_beam_of(mesh, e)!r})",
         f"DOFs       {mesh.n_dofs} ({free} free, {mesh.n_dofs - free} held)",
         f"loads      {len(model.loads)}",
         f"mass       {mass:.6g}",
-        f"centre of mass  [{com[0]:.6g}, {com[1]:.6g}, {com[2]:.6g}]",
+        f"centre of mass  [{centre[0]:.6g}, {centre[1]:.6g}, {centre[2]:.6g}]",
         "inertia about the centre of mass (global axes, reference configuration)",
         *(f"           {row}" for row in rows),
     ]
