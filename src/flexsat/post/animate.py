@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ..errors import ModelError
-from .data import beam_names, dataset, fail, is_static, observer_field, steps
+from .data import beam_series, fail, is_static, observer_field, steps
 from .figure import bounds, finish_space, parse_plane, project, space_axes, title, view_text
 
 FORMATS = (".gif", ".mp4")
@@ -69,8 +69,7 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
         fail(results, "--every", f"{every!r} is not a positive whole number")
     axes = parse_plane(results, plane)
     field = observer_field(results, observer)
-    beams = [dataset(results, f"beams/{name}/{field}", "animate")
-             for name in beam_names(results, "animate")]
+    beams = beam_series(results, field, "animate")
     n = steps(results, *beams)
     drawn = frame_steps(n, None if every is None else int(every), max_frames)
     t = results.time[:n]

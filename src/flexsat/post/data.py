@@ -47,6 +47,12 @@ def beam_names(results, kind):
     return results.beams
 
 
+def beam_series(results, field, kind):
+    """Dataset ``field`` (``position``, ``relative_position``, ...) of every beam of the file,
+    in the file's order; no beams is an input error of ``kind``."""
+    return [dataset(results, f"beams/{name}/{field}", kind) for name in beam_names(results, kind)]
+
+
 def point_names(results, names, key):
     """The file's points, or the comma-separated ``names`` (a string or a sequence), each
     checked against the file's (option ``key``)."""
@@ -70,6 +76,7 @@ def steps(results, *arrays):
 
 
 def is_static(results):
+    """Whether the file holds a static analysis (its steps are load factors)."""
     return str(results.attrs.get("analysis", "dynamic")) == "static"
 
 
@@ -87,6 +94,7 @@ def model_table(results):
 
 
 def model_name(results):
+    """The [model] name kept in the file ("" when it keeps none)."""
     name = model_table(results).get("model", {}).get("name")
     return str(name) if name else ""
 

@@ -41,6 +41,7 @@ def title(results, what):
 
 
 def fmt(value):
+    """A time or load factor as labels show it: four significant digits."""
     return f"{value:.4g}"
 
 
@@ -56,6 +57,7 @@ def bounds(arrays):
 
 
 def finish_time_axis(ax, results):
+    """The time (or load factor) label and a light grid on a history's axes."""
     ax.set_xlabel(time_label(results))
     ax.grid(True, alpha=0.3)
 

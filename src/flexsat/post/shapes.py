@@ -5,7 +5,7 @@ the floating observer."""
 import numpy as np
 from matplotlib import colormaps
 
-from .data import (beam_names, dataset, fail, is_static, nearest_steps, observer_field,
+from .data import (beam_series, dataset, fail, is_static, nearest_steps, observer_field,
                    point_names, steps, time_label)
 from .figure import (COLORS, bounds, finish_space, fmt, parse_plane, project, space_axes,
                      title, view_text)
@@ -48,8 +48,7 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
     """
     axes = parse_plane(results, plane)
     field = observer_field(results, observer)
-    beams = [dataset(results, f"beams/{name}/{field}", "snapshots")
-             for name in beam_names(results, "snapshots")]
+    beams = beam_series(results, field, "snapshots")
     traces = {name: dataset(results, f"points/{name}/{field}", "snapshots")
               for name in (point_names(results, trace, "--trace") if trace else ())}
     n = steps(results, *beams, *traces.values())

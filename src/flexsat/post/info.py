@@ -1,0 +1,70 @@
+"""The summary of a results file that ``flexsat info`` prints."""
+
+import tomllib
+
+import numpy as np
+
+
+def describe(file, path):
+    """What a results file (an open h5py.File, also one without a written step) holds, as lines
+    of text: model, analysis, status, steps, beams, points, datasets, solver statistics."""
+    attrs = file.attrs
+
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else str(v)
+
+    try:
+        model = tomllib.loads(text(attrs.get("model", ""))).get("model", {})
+    except tomllib.TOMLDecodeError:
+        model = {}
+    name, description = model.get("name"), model.get("description")
+    lines = [f"file       {path}"]
+    lines.append("model      " + (str(name) if name else "(unknown: the file keeps no model "
+                                  "text)") + (f" — {description}" if description else ""))
+    analysis = text(attrs.get("analysis", "unknown"))
+    lines.append(f"analysis   {analysis}")
+    message = text(attrs.get("message", ""))
+    lines.append(f"status     {text(attrs.get('status', 'unknown'))}"
+                 + (f": {message}" if message else ""))
+    t = file["time"][()] if "time" in file else np.empty(0)
+    label = "load factor" if analysis == "static" else "time"
+    lines.append(f"steps      {len(t)} written" + (f", {label} {t[0]:.6g} to {t[-1]:.6g}"
+                                                    if len(t) else ""))
+    beams = list(file["beams"]) if "beams" in file else []
+    parts = []
+    for b in beams:
+        group = file["beams"][b]
+        k = len(group["reference"]) if "reference" in group else None
+        parts.append(f"{b} ({k} nodes, {k - 1} elements)" if k else b)
+    lines.append(f"beams      {len(beams)}" + (f": {', '.join(parts)}" if parts else ""))
+    points = list(file["points"]) if "points" in file else []
+    lines.append(f"points     {len(points)}" + (f": {', '.join(points)}" if points else ""))
+    datasets = [f"/{key}" for key in file if not hasattr(file[key], "keys")]  # at the root
+    for key in file:
+        group = file[key]
+        if not hasattr(group, "keys") or not len(group):
+            continue
+        children = list(group)
+        if all(hasattr(group[c], "keys") for c in children):  # /beams/NAME, /points/NAME
+            names = sorted({d for c in children for d in group[c]})
+            datasets.append(f"/{key}/NAME: {', '.join(names)}")
+        else:
+            datasets.append(f"/{key}: {', '.join(children)}")
+    lines.append("datasets   " + ("\n           ".join(datasets) if datasets else "none"))
+    solver = file.get("solver", {})
+    stats = []
+    if "iterations" in solver and len(solver["iterations"]):
+        its = solver["iterations"][()]
+        stats.append(f"Newton iterations {int(its.sum())} in all, mean {its.mean():.3g} per "
+                     f"written step, max {int(its.max())}")
+    if "residual" in solver and len(solver["residual"]):
+        res = solver["residual"][()].astype(float)
+        if np.any(np.isfinite(res)):
+            worst = int(np.nanargmax(res))
+            at = f" (at {label} {t[worst]:.6g})" if worst < len(t) else ""
+            stats.append(f"max final residual {res[worst]:.3e}{at}")
+    lines.append("solver     " + ("\n           ".join(stats) if stats else "no statistics"))
+    if "repositionings" in attrs:
+        lines.append(f"repositionings  {int(attrs['repositionings'])} (re-centrings of the "
+                     "floating frame)")
+    return lines
