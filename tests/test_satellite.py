@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from flexsat import Simulation, SolverError, load_model
 from flexsat.farfield import FloatingFrame, kepler_step, rk4_step
 from flexsat.gravity import EXACT, FULL, TAYLOR2, gravity_forces
+from flexsat.post import orbit
 from flexsat.solvers.dynamic import DynamicSolver
 
 from helpers import EXAMPLES, Probe, example, fd_tangent, randomize, rel_err
@@ -23,11 +24,9 @@ def satellite(**analysis):
 
 
 def libration_angle(sim):
-    """Signed angle about e3 from the local vertical Z/|Z| to the beam axis (THEORY §7.3)."""
-    s, nodes = sim.state, sim.mesh.beams["beam"]
-    axis = s.d[nodes.slot_t[-1]] - s.d[nodes.slot_t[0]]
-    p = s.Z / np.linalg.norm(s.Z)
-    return np.arctan2(np.cross(p, axis)[2], p @ axis)
+    """Signed angle about e3 from the local vertical Z/|Z| to the beam's chord."""
+    s, slots = sim.state, sim.mesh.beams["beam"].slot_t
+    return orbit.libration_angle(s.Z, s.d[slots[-1]] - s.d[slots[0]])
 
 
 def libration_ode(t_end):
@@ -257,16 +256,15 @@ def test_orbit_transfer(tmp_path):
     """Hohmann transfer 7e6 → 1.643e7 with the seed's impulses: final orbit within 0.5 % of
     1.643e7 with e < 1e-3; on the upper orbit the couple leaves a libration of about 70°."""
     from flexsat import Results, simulate
-    from flexsat.post.orbit import libration_angle, osculating_elements
 
     simulate(load_model(EXAMPLES / "orbit-transfer.toml"), output=tmp_path / "t.h5")
     with Results(tmp_path / "t.h5") as r:
         Z, V = r.file["frame/position"][()], r.file["frame/velocity"][()]
-        final = osculating_elements(Z[-1], V[-1], MU)
+        final = orbit.osculating_elements(Z[-1], V[-1], MU)
         assert final["semi_major_axis"][0] == pytest.approx(1.643e7, rel=5e-3)
         assert final["eccentricity"][0] < 1e-3
         upper = r.time > 12200.0
-        lam = (np.degrees(libration_angle(r)[upper]) + 90.0) % 180.0 - 90.0
+        lam = orbit.fold_degrees(np.degrees(orbit.libration_series(r)[1][upper]))
         assert np.abs(lam).max() == pytest.approx(70.0, abs=2.0)
 
 
