@@ -60,28 +60,60 @@ def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
                                g["relative_position"][()], rtol=0, atol=1e-9)
         for point in f["points"]:
             assert f["points"][point]["position"].shape == (nt, 3)
-    # the results of the core before its redesign (tests/fingerprint.py), to 1e-10 of the scale
-    # of each dataset. Strains are measured from positions and rotations of order 1, so they
-    # carry an absolute round-off of a few ε whatever their size: a stiff satellite's tidal
-    # strain (2e-10) has no ten correct digits to compare. The final Newton residuals are
-    # round-off too and left out.
-    stored = [k for k in FINGERPRINTS.files if k.startswith(f"{name}:")
-              and not k.endswith("solver/residual")]
+    # the results of the core before its redesign (tests/fingerprint.py)
+    compare_with_fingerprint(name, tmp_path / f"{name}.h5", model)
+
+
+# Examples whose results are sensitive to round-off beyond 1e-10: changing nothing but SuperLU's
+# column ordering (COLAMD → MMD on AᵀA + A, an equally exact elimination) moves their libration
+# by the amounts in the comments; they are compared to ten times that.
+ROUNDOFF_SENSITIVE = {
+    "satellite-libration-dt100": 2e-9,  # 117 steps of 100 s: rotations move by 2.0e-10
+    "orbit-transfer": 5e-9,  # 3200 steps with two burns: positions 4.6e-10, rotations 2.1e-10
+}
+FAMILIES = {  # datasets compared on the scale of their kind (a zero-by-symmetry hub position or
+    # linear momentum holds round-off, not digits)
+    "position": "position", "relative_position": "position", "velocity": "velocity",
+    "angular_velocity": "angular_velocity", "strain": "strain", "stress": "stress",
+    "kinetic": "energy", "strain_energy": "energy", "potential": "energy",
+}
+
+
+def compare_with_fingerprint(name, path, model):
+    """Every stored time series of the example to ROUNDOFF_SENSITIVE.get(name, 1e-10) of the
+    scale of its kind; momenta on the scale M V and M L V of the motion. Strains and
+    resultants have an absolute round-off floor: the strains are measured from positions of
+    order L, so they carry a round-off of ε L / L_e whatever their size (a stiff satellite's
+    tidal strain, 2e-10, has no ten correct digits). The final Newton residuals are round-off
+    and left out."""
+    rtol = ROUNDOFF_SENSITIVE.get(name, 1e-10)
+    stored = {k.split(":", 1)[1]: FINGERPRINTS[k] for k in FINGERPRINTS.files
+              if k.startswith(f"{name}:") and not k.endswith("solver/residual")}
     assert stored
     mesh = build_mesh(load_model(model))
-    strain_floor = 64 * np.finfo(float).eps
-    stress = max(np.abs(FINGERPRINTS[k]).max() for k in stored if k.endswith("/stress"))
-    now = fingerprint(tmp_path / f"{name}.h5")
-    for key in stored:
-        reference = FINGERPRINTS[key]
-        dataset = key.split(":", 1)[1]
-        value = now[dataset]
-        scale = max(np.abs(reference).max(), 1e-300)
-        floor = {"strain": strain_floor, "stress": strain_floor * mesh.C.max(),
-                 "energy/strain": strain_floor * stress * mesh.length.sum()
-                 }.get(dataset.rsplit("/", 1)[-1] if "beams/" in dataset else dataset, 0.0)
-        assert np.abs(value - reference).max() <= 1e-10 * scale + floor, key
 
+    def kind(dataset):
+        leaf = dataset.rsplit("/", 1)[-1]
+        return FAMILIES.get("strain_energy" if dataset == "energy/strain" else leaf, dataset)
+
+    scale = {}
+    for dataset, reference in stored.items():
+        scale[kind(dataset)] = max(scale.get(kind(dataset), 0.0), np.abs(reference).max())
+    mass = mesh.inertia.weight @ mesh.inertia.rhoA
+    size = max(scale.get("position", 0.0), np.ptp(mesh.X, axis=0).max())
+    speed = scale.get("velocity", 0.0)
+    scale["momentum/linear"] = max(scale.get("momentum/linear", 0.0), mass * speed)
+    scale["momentum/angular"] = max(scale.get("momentum/angular", 0.0), mass * size * speed)
+    strain_floor = 256 * np.finfo(float).eps * size / mesh.length.min()
+    floor = {"strain": strain_floor, "stress": strain_floor * mesh.C.max(),
+             "energy": strain_floor * scale.get("stress", 0.0) * mesh.length.sum()}
+    # a step whose residual lands at the tolerance may take one Newton iteration more or less
+    floor["solver/iterations"] = 1.0 if name in ROUNDOFF_SENSITIVE else 0.0
+    now = fingerprint(path)
+    for dataset, reference in stored.items():
+        k = kind(dataset)
+        allowed = rtol * max(scale[k], 1e-300) + floor.get(k, 0.0)
+        assert np.abs(now[dataset] - reference).max() <= allowed, dataset
 
 def test_rollup_example_closes_the_circle(tmp_path):
     """The number the example promises: the tip comes back to the root."""
