@@ -39,7 +39,7 @@ from scipy.sparse.linalg import splu  # noqa: E402
 
 import flexsat  # noqa: E402
 from flexsat.linear import BAND_WORK_PER_COLUMN, LinearSolver, scatter_band  # noqa: E402
-from flexsat.simulate import System  # noqa: E402
+from flexsat import Simulation  # noqa: E402
 
 try:
     import pypardiso
@@ -111,18 +111,19 @@ def chain(links, elements, closed=False, joint="revolute"):
 
 def tangent(model):
     """(n, rows, cols, values) of the free-free tangent at a perturbed trial state."""
-    system = System(model)
+    system = Simulation(model)  # at t = 0, after the initial conditions
+    eq, state = system.equations, system.state
     rng = np.random.default_rng(0)
     m = system.mesh
     delta = np.zeros(m.n_dofs)
     delta[:3 * m.n_trans] = 1e-3 * m.length.min() * rng.normal(size=3 * m.n_trans)
     delta[3 * m.n_trans:m.lambda_offset] = 0.1 * rng.normal(size=3 * m.n_rot)
     delta[m.fixed] = 0.0
-    system.update(delta)
-    system.lam[...] = 0.1 * rng.normal(size=system.lam.shape)
+    eq.update(state, delta)
+    state.lam[...] = 0.1 * rng.normal(size=state.lam.shape)
     system.integrator.h = 0.01
-    _, values, _ = system.assemble(0.0)
-    a = system.assembler
+    _, values, _ = eq.assemble(state, 0.0)
+    a = eq.assembler
     n = len(a.free)
     column = np.repeat(np.arange(n), np.diff(a.indptr))
     return n, a.indices[a.position], column[a.position], values[a.keep]

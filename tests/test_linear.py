@@ -9,9 +9,8 @@ from scipy.sparse.linalg import spsolve
 
 from flexsat import loads_model
 from flexsat.linear import LinearSolver, SingularTangent, band_factor, scatter_band
-from flexsat.simulate import System
 
-from helpers import example, randomize, section
+from helpers import Probe, example, randomize, section
 
 METHODS = ("band", "superlu")
 
@@ -134,10 +133,10 @@ def free_tangent(system, rng, h=0.01):
     """(n, rows, cols, values) of the free-free tangent at a random trial state of a step h:
     the pattern as the assembler stores it, entries repeated."""
     randomize(system, rng, translation=0.05, rotation=0.2)
-    system.lam[...] = rng.normal(size=system.lam.shape)
+    system.state.lam[...] = rng.normal(size=system.state.lam.shape)
     system.integrator.h = h
     _, values, _ = system.assemble(0.3)
-    a = system.assembler
+    a = system.equations.assembler
     n = len(a.free)
     column = np.repeat(np.arange(n), np.diff(a.indptr))
     return n, a.indices[a.position], column[a.position], values[a.keep]
@@ -201,7 +200,7 @@ MODELS = {
 @pytest.mark.parametrize("method", METHODS + (None,))
 @pytest.mark.parametrize("name", MODELS)
 def test_flexsat_tangent(name, method):
-    system = System(MODELS[name]())
+    system = Probe(MODELS[name]())
     check(*free_tangent(system, np.random.default_rng(8)), method=method)
 
 
@@ -210,9 +209,9 @@ def test_rule_bands_lines_and_rings_not_hubs():
     meeting at one point are too wide for a band."""
     rng = np.random.default_rng(9)
     for name in ("straight beam", "closed loop", "revolute"):
-        n, rows, cols, _ = free_tangent(System(MODELS[name]()), rng)
+        n, rows, cols, _ = free_tangent(Probe(MODELS[name]()), rng)
         assert LinearSolver(n, rows, cols).method == "band", name
-    n, rows, cols, _ = free_tangent(System(loads_model(hub(32, 20))), rng)
+    n, rows, cols, _ = free_tangent(Probe(loads_model(hub(32, 20))), rng)
     assert LinearSolver(n, rows, cols).method == "superlu"
 
 
@@ -220,7 +219,7 @@ def test_rule_bands_lines_and_rings_not_hubs():
 def test_lost_constraint_raises(method):
     """Revolute joints whose constraint gradients vanish leave zero multiplier rows and
     columns: the tangent is singular."""
-    system = System(MODELS["revolute"]())
+    system = Probe(MODELS["revolute"]())
     n, rows, cols, values = free_tangent(system, np.random.default_rng(10))
     multiplier = system.mesh.lambda_offset - system.mesh.fixed.sum()
     values = np.where((rows >= multiplier) | (cols >= multiplier), 0.0, values)
