@@ -1,28 +1,15 @@
 """Benchmark: flexsat against the peer code Exudyn on one identical case, in one invocation.
 
-Run as ``python benchmarks/peer_exudyn.py`` (options: ``--elements 10,40``, ``--dt 0.01,0.1``,
-``--quick``, ``--no-reference``). Needs the optional extra ``bench`` (exudyn); without it the
-flexsat half runs alone.
+Run as ``python benchmarks/peer_exudyn.py`` [``--elements 10,40``] [``--dt 0.01,0.1``]
+[``--quick``] [``--no-reference``]; benchmarks/README.md says what is measured and how. Needs
+the optional extra ``bench`` (exudyn); without it the flexsat half runs alone.
 
-The case is the flying beam of the shipped example (same section, same hat load history) with
-the loaded end A at the origin and B = (6, 0, 8): a free straight beam A→B of N elements, a
-spatially fixed force F = (20, 0, 0) p(t) and moment M = (0, 200, 100) p(t) at A, p the hat
-(0, 1, 0 at t = 0, 2.5, 5, then 0), no gravity, no supports, at rest at t = 0.
-
-- flexsat: Newmark on SO(3), β = 1/4, γ = 1/2 (trapezoidal), inertial frame, default Newton
-  tolerance, every step written to the HDF5 results file; through the public API only.
-- Exudyn: ObjectBeamGeometricallyExact elements on NodeRigidBodyRotVecLG nodes, sectional
-  stiffness diag(EA, GA1, GA2, GJ, EI1, EI2) and inertia diag(ρJ3, ρJ1, ρJ2) in the node triad
-  (t3, t1, t2) of flexsat's mesh, global (not body-fixed) force and torque at A; Lie-group
-  generalized-α with spectral radius 1 (trapezoidal), modified Newton, relative tolerance 1e-6,
-  sparse LU, one thread, every step's coordinates written to its binary solution file.
-
-Timed: ``flexsat.simulate`` and ``mbs.SolveDynamic`` only; building the models (TOML parsing,
-Exudyn's Assemble) is excluded for both, and both are warmed up by a tiny run first (flexsat's
-Numba kernels). The speed ratio is t_Exudyn / t_flexsat (> 1: flexsat faster). The tip B at
-t = T is compared between the codes and, unless ``--no-reference``, with each code's own run
-at h/4 (writing only the last step; untimed), which sizes the time-step error the code-to-code
-difference must be read against; the mesh error shows in how that difference falls with N.
+The flying beam A = 0 → B = (6, 0, 8), free, N elements, a spatially fixed force and moment at
+A scaled by a hat history; flexsat (trapezoidal Newmark on SO(3), public API only) against
+Exudyn's geometrically exact beam (Lie-group generalized-α with spectral radius 1, modified
+Newton). Timed: ``flexsat.simulate`` and ``mbs.SolveDynamic`` with every step written, model
+building excluded; speed ratio t_Exudyn / t_flexsat (> 1: flexsat faster). Compared: the tip B
+at t = T between the codes and against each code's own run at h/4.
 """
 
 import argparse
@@ -114,13 +101,16 @@ def flexsat_model(elements, dt, t_end, output_every=1):
 
 
 def run_flexsat(elements, dt, t_end, path, every_step=True):
-    """Wall and CPU time of ``flexsat.simulate``, and the time and tip B history it wrote."""
+    """Wall and CPU time of ``flexsat.simulate``; the time and tip B history it wrote; the
+    steps and the Newton iterations per step."""
     model = flexsat_model(elements, dt, t_end, 1 if every_step else 10**9)
     wall, cpu = time.perf_counter(), time.process_time()
     flexsat.simulate(model, output=path)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     with flexsat.Results(path) as r:
-        return (wall, cpu), r.time, r.beam("AB").position[:, -1]
+        iterations = r.solver["iterations"][1:]  # the first record is the initial state
+        return ((wall, cpu), r.time, r.beam("AB").position[:, -1],
+                (len(iterations), iterations.mean()))
 
 
 def section_triad():
@@ -181,8 +171,9 @@ def exudyn_model(elements, dt, t_end, path, every_step=True):
 
 
 def run_exudyn(elements, dt, t_end, path, every_step=True):
-    """Wall and CPU time of Exudyn's ``SolveDynamic``, and the time and tip B history it
-    wrote."""
+    """Wall and CPU time of Exudyn's ``SolveDynamic``; the time and tip B history it wrote;
+    the steps taken (its adaptive step size halves a step whose Newton iteration fails) and
+    the (modified) Newton iterations per step."""
     mbs, settings, tip = exudyn_model(elements, dt, t_end, path, every_step)
     wall, cpu = time.perf_counter(), time.process_time()
     if not mbs.SolveDynamic(settings, solverType=exudyn.DynamicSolverType.GeneralizedAlpha):
@@ -190,7 +181,10 @@ def run_exudyn(elements, dt, t_end, path, every_step=True):
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     data = LoadSolutionFile(path, verbose=False)["data"]
     column = 1 + mbs.GetNodeODE2Index(tip)  # column 0 is the time
-    return (wall, cpu), data[:, 0], B + data[:, column:column + 3]  # displacements from B
+    it = mbs.sys["dynamicSolver"].it
+    steps = it.currentStepIndex - 1
+    return ((wall, cpu), data[:, 0], B + data[:, column:column + 3],  # displacements from B
+            (steps, it.newtonStepsCount / steps))
 
 
 def fmt(x):
@@ -202,7 +196,8 @@ def gap(x, y):
 
 
 def measure(elements, dt, t_end, reference, work):
-    """One row: {code: ((wall, CPU), time, tip history), code + "-ref": tip at T at h/4}."""
+    """One row: {code: ((wall, CPU), time, tip history, (steps, Newton iterations per
+    step)), code + "-ref": tip at T at h/4}."""
     row = {"elements": elements, "dt": dt, "t_end": t_end}
     codes = {"flexsat": (run_flexsat, ".h5")}
     if exudyn is not None:
@@ -221,17 +216,22 @@ def seconds(t):
 
 
 def print_table(rows):
-    print("| N | h | T | steps | flexsat wall / CPU [s] | Exudyn wall / CPU [s] | speed ratio "
-          "wall / CPU | tip B flexsat | tip B Exudyn | Δ codes | Δ flexsat h/4 | Δ Exudyn h/4 |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|")
+    print("| N | h | T | steps flexsat / Exudyn | Newton it./step flexsat / Exudyn | flexsat "
+          "wall / CPU [s] | Exudyn wall / CPU [s] | speed ratio wall / CPU | tip B flexsat "
+          "| tip B Exudyn | Δ codes | Δ flexsat h/4 | Δ Exudyn h/4 |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---:|---:|")
     for r in rows:
-        t_fx, x_fx = r["flexsat"][0], r["flexsat"][2][-1]
-        t_ex, x_ex = (r["exudyn"][0], r["exudyn"][2][-1]) if "exudyn" in r else (None, None)
-        exu = ("–", "–", "–") if t_ex is None else (
-            seconds(t_ex), f"{t_ex[0] / t_fx[0]:.2f} / {t_ex[1] / t_fx[1]:.2f}", fmt(x_ex))
-        print(f"| {r['elements']} | {r['dt']} | {r['t_end']} | {round(r['t_end'] / r['dt'])} "
-              f"| {seconds(t_fx)} | {exu[0]} | {exu[1]} | {fmt(x_fx)} | {exu[2]} "
-              f"| {gap(x_fx, x_ex)} | {gap(x_fx, r.get('flexsat-ref'))} "
+        t_fx, _, x_fx, (n_fx, it_fx) = r["flexsat"]
+        x_fx, x_ex = x_fx[-1], None
+        exu = ["–"] * 5
+        if "exudyn" in r:
+            t_ex, _, x_ex, (n_ex, it_ex) = r["exudyn"]
+            x_ex = x_ex[-1]
+            exu = [n_ex, f"{it_ex:.2f}", seconds(t_ex),
+                   f"{t_ex[0] / t_fx[0]:.2f} / {t_ex[1] / t_fx[1]:.2f}", fmt(x_ex)]
+        print(f"| {r['elements']} | {r['dt']} | {r['t_end']} | {n_fx} / {exu[0]} "
+              f"| {it_fx:.2f} / {exu[1]} | {seconds(t_fx)} | {exu[2]} | {exu[3]} | {fmt(x_fx)} "
+              f"| {exu[4]} | {gap(x_fx, x_ex)} | {gap(x_fx, r.get('flexsat-ref'))} "
               f"| {gap(x_ex, r.get('exudyn-ref'))} |")
 
 
@@ -242,7 +242,7 @@ def print_histories(rows):
     print("|---:|---:|---:|---|---|---:|")
     for dt in dict.fromkeys(r["dt"] for r in rows):
         r = min((r for r in rows if r["dt"] == dt), key=lambda r: r["elements"])
-        (_, t_fx, x_fx), (_, t_ex, x_ex) = r["flexsat"], r["exudyn"]
+        (_, t_fx, x_fx, _), (_, t_ex, x_ex, _) = r["flexsat"], r["exudyn"]
         steps = round(r["t_end"] / dt)
         for t in dt * np.round(steps * np.array([0.25, 0.5, 0.75, 1.0])):
             i, j = np.argmin(abs(t_fx - t)), np.argmin(abs(t_ex - t))
