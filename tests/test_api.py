@@ -94,7 +94,7 @@ def runs(tmp_path_factory):
 
 
 def test_python_model_equals_toml_model(runs):
-    assert load_model.__module__ == "flexsat.model" and flexsat.load_model is load_model
+    assert load_model.__module__.startswith("flexsat.model") and flexsat.load_model is load_model
     model = flexsat.loads_model(TOML)
     built = python_model()
     assert model.sections == built.sections and model.analysis.type == built.analysis.type

@@ -1,0 +1,15 @@
+"""The model: a validated, typed description of a flexsat problem (docs/model-format.md).
+
+This package is the one place that knows the file format: ``schema`` (every key, its type and
+meaning), ``types`` (the dataclasses a model is made of), ``reader`` (TOML → Model) and
+``checks`` (cross-references and plausibility). Every error is a :class:`ModelError` naming the
+file, the key and what is wrong.
+"""
+
+from ..errors import ModelError
+from .reader import load_model, loads_model
+from .schema import MAX_MAGNITUDE, SCHEMA, TOP_LEVEL, Key
+from .types import Analysis, Beam, History, Joint, Load, Mass, Model
+
+__all__ = ["MAX_MAGNITUDE", "SCHEMA", "TOP_LEVEL", "Analysis", "Beam", "History", "Joint", "Key",
+           "Load", "Mass", "Model", "ModelError", "load_model", "loads_model"]

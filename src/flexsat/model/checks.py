@@ -1,0 +1,224 @@
+"""Cross-references and physical plausibility of a model (pure: no solver involved)."""
+
+import numpy as np
+
+from ..errors import ModelError
+from ..rotations import reference_triad
+from .schema import MAX_ELEMENTS, MAX_ITERATIONS, MAX_STEPS
+
+DYNAMIC_ONLY = {"t_end", "dt", "integrator", "beta", "gamma", "rho_inf",
+                "initial_accelerations"}
+GEOMETRY_TOL = 1.0e-9  # relative: coincident points, zero length, collinear centres
+
+
+def _check_name(name, key):
+    """Beam and point names are group names of the results file (/beams/NAME, /points/NAME)."""
+    if name in ("", ".", "..") or "/" in name or "\0" in name:
+        raise ModelError(key, f"{name!r} cannot name a group of the results file: a name must "
+                              "be non-empty, not '.' or '..', without '/' or NUL")
+
+
+def check_model(m):
+    if not m.beams:
+        raise ModelError("beams", "the model has no beam ([[beams]] is empty)")
+    for name in m.points:
+        _check_name(name, f"points.{name}")
+    scale = max([np.linalg.norm(p) for p in m.points.values()] + [1.0])
+    names = set()
+    used = set()
+    for i, b in enumerate(m.beams, 1):
+        where = f"beams[{i}]"
+        _check_name(b.name, f"{where}.name")
+        if b.name in names:
+            raise ModelError(f"{where}.name", f"duplicate beam name {b.name!r}")
+        names.add(b.name)
+        for key, p in (("from", b.start), ("to", b.end)):
+            if p not in m.points:
+                raise ModelError(f"{where}.{key}", f"no point named {p!r} in [points]")
+            used.add(p)
+        if b.section not in m.sections:
+            raise ModelError(f"{where}.section", f"no section named {b.section!r} in [sections]")
+        if not 0 < b.elements <= MAX_ELEMENTS:
+            raise ModelError(f"{where}.elements", f"must be between 1 and {MAX_ELEMENTS}")
+        a, c = m.points[b.start], m.points[b.end]
+        length = np.linalg.norm(c - a)
+        if length <= GEOMETRY_TOL * scale:
+            raise ModelError(f"{where}", f"zero-length beam: points {b.start!r} and {b.end!r} "
+                                         "coincide")
+        if b.arc_center is not None:
+            ra, rc = a - b.arc_center, c - b.arc_center
+            if np.linalg.norm(np.cross(ra, rc)) <= GEOMETRY_TOL * np.linalg.norm(ra) * \
+                    np.linalg.norm(rc):
+                raise ModelError(f"{where}.arc_center", "the arc centre is collinear with the "
+                                 "beam's ends (no unique arc)")
+            if abs(np.linalg.norm(ra) - np.linalg.norm(rc)) > 1e-6 * np.linalg.norm(ra):
+                raise ModelError(f"{where}.arc_center", "the arc centre is not equidistant from "
+                                 f"the ends ({np.linalg.norm(ra):.9g} vs {np.linalg.norm(rc):.9g})")
+        if b.t1 is not None:
+            if not np.any(b.t1):
+                raise ModelError(f"{where}.t1", "must be a non-zero vector")
+            b.t1 = b.t1 / np.abs(b.t1).max()  # a direction: its norm must not underflow
+        # the reference triad at the start (the mesh's own construction): t1 must not be
+        # parallel to the axis there; a bad t1 is an input error of the file, found by `check`
+        axis = c - a if b.arc_center is None else \
+            np.cross(np.cross(a - b.arc_center, c - b.arc_center), a - b.arc_center)
+        if reference_triad(axis / np.linalg.norm(axis), b.t1) is None:
+            raise ModelError(f"{where}.t1", "is parallel to the beam axis")
+    total = sum(b.elements for b in m.beams)
+    if total > MAX_ELEMENTS:
+        raise ModelError("beams", f"{total} elements in all, more than {MAX_ELEMENTS}")
+    for name in m.points:
+        if name not in used:
+            raise ModelError(f"points.{name}", "no beam starts or ends at this point")
+    pts = list(m.points.items())
+    coords = np.array([p for _, p in pts])
+    for i in range(len(pts)):
+        d = np.linalg.norm(coords[i + 1:] - coords[i], axis=1)
+        j = np.flatnonzero(d <= GEOMETRY_TOL * scale)
+        if j.size:
+            raise ModelError(f"points.{pts[i + 1 + j[0]][0]}",
+                             f"coincides with point {pts[i][0]!r}")
+    seen = {}
+    for i, j in enumerate(m.joints, 1):
+        if j.at not in m.points:
+            raise ModelError(f"joints[{i}].at", f"no point named {j.at!r} in [points]")
+        if j.at in seen:
+            raise ModelError(f"joints[{i}].at", f"point {j.at!r} already has a joint "
+                             f"(joints[{seen[j.at]}]): conflicting joints")
+        seen[j.at] = i
+        ends = sum((b.start == j.at) + (b.end == j.at) for b in m.beams)
+        if j.type == "revolute":
+            if j.axis is None or not np.any(j.axis):
+                raise ModelError(f"joints[{i}].axis", "a revolute joint needs a non-zero axis")
+            if ends != 2:
+                raise ModelError(f"joints[{i}].at", f"a revolute joint joins two beam ends; "
+                                 f"{ends} end(s) meet at {j.at!r}")
+        elif j.axis is not None:
+            raise ModelError(f"joints[{i}].axis", "only a revolute joint takes an axis")
+    for i, ms in enumerate(m.masses, 1):
+        if ms.at not in m.points:
+            raise ModelError(f"masses[{i}].at", f"no point named {ms.at!r} in [points]")
+        if ms.inertia is not None:
+            sym = 0.5 * (ms.inertia + ms.inertia.T)
+            if not np.allclose(ms.inertia, sym, rtol=1e-12, atol=1e-12 * np.abs(sym).max()) \
+                    or np.linalg.eigvalsh(sym).min() < 0:
+                raise ModelError(f"masses[{i}].inertia",
+                                 "must be symmetric positive semi-definite")
+        if ms.mass == 0 and (ms.inertia is None or not np.any(ms.inertia)):
+            raise ModelError(f"masses[{i}].mass", "must be positive (or give an inertia)")
+    for name, h in m.histories.items():
+        if h.t.shape != h.value.shape:
+            raise ModelError(f"histories.{name}.value",
+                             f"has {h.value.size} entries but t has {h.t.size}")
+        if np.any(np.diff(h.t) <= 0):
+            raise ModelError(f"histories.{name}.t", "times must be strictly increasing")
+    for i, ld in enumerate(m.loads, 1):
+        _check_load(m, ld, f"loads[{i}]")
+    _check_analysis(m)
+
+
+def _check_load(m, ld, where):
+    point = ld.force is not None or ld.moment is not None
+    if point == ld.distributed:
+        raise ModelError(where, "give either force/moment (a point load at `at`) or "
+                                "distributed_force/distributed_moment (along `beam`)")
+    if ld.history is not None and ld.history not in m.histories:
+        raise ModelError(f"{where}.history", f"no history named {ld.history!r} in [histories]")
+    beams = {b.name: b for b in m.beams}
+    if ld.beam is not None and ld.beam not in beams:
+        raise ModelError(f"{where}.beam", f"no beam named {ld.beam!r}")
+    if ld.distributed:
+        if ld.beam is None:
+            raise ModelError(f"{where}.beam", "a distributed load needs the beam it acts on")
+        if ld.at is not None:
+            raise ModelError(f"{where}.at", "a distributed load acts along `beam`, not at a point")
+        return
+    if ld.at is None:
+        raise ModelError(f"{where}.at", "a point load needs the point it acts at")
+    if ld.at not in m.points:
+        raise ModelError(f"{where}.at", f"no point named {ld.at!r} in [points]")
+    if ld.beam is not None and ld.at not in (beams[ld.beam].start, beams[ld.beam].end):
+        raise ModelError(f"{where}.beam", f"beam {ld.beam!r} does not end at point {ld.at!r}")
+    if ld.beam is None and ld.moment is not None and np.any(ld.moment) and \
+            any(j.at == ld.at and j.type in ("hinge", "pin", "revolute") for j in m.joints) and \
+            sum((b.start == ld.at) + (b.end == ld.at) for b in m.beams) > 1:
+        raise ModelError(f"{where}.beam", f"point {ld.at!r} is a hinge or pin: name the beam "
+                                          "whose end takes the moment")
+
+
+def _check_analysis(m):
+    a = m.analysis
+    if a.max_iterations > MAX_ITERATIONS:
+        raise ModelError("analysis.max_iterations", f"must not exceed {MAX_ITERATIONS}")
+    if m.orbit is not None:
+        _check_orbit(m, a)
+    if a.frame is None:
+        a.frame = "floating" if m.orbit is not None else "inertial"
+    supports = [j for j in m.joints if j.type in ("clamp", "pin")]
+    if a.type == "static":
+        _check_static(m, a, supports)
+    else:
+        _check_dynamic(m, a, supports)
+
+
+def _check_orbit(m, a):
+    o = m.orbit
+    if a.type == "static":
+        raise ModelError("orbit", "an orbit needs a dynamic analysis")
+    if a.frame == "inertial":
+        raise ModelError("analysis.frame", "with [orbit] the analysis is always in the floating "
+                                           "frame")
+    if np.linalg.norm(o["position"]) == 0:
+        raise ModelError("orbit.position", "the centre of mass cannot be at the central body")
+    if m.initial is not None and "velocity" in m.initial and np.any(m.initial["velocity"]):
+        raise ModelError("initial.velocity", "with [orbit] the velocity of the centre of mass "
+                                             "is orbit.velocity")
+    if o["far_field"] == "kepler" and m.loads:
+        raise ModelError("orbit.far_field", "'kepler' is the exact two-body orbit: it allows no "
+                         "applied load (use 'rk4')")
+
+
+def _check_static(m, a, supports):
+    if m.initial is not None:
+        raise ModelError("initial", "initial motion is not used by a static analysis")
+    if a.frame == "floating":
+        raise ModelError("analysis.frame", "a static analysis is solved in the inertial frame")
+    if a.steps > MAX_STEPS:
+        raise ModelError("analysis.steps", f"must not exceed {MAX_STEPS}")
+    for key in sorted(a.given & DYNAMIC_ONLY):
+        raise ModelError(f"analysis.{key}", "is a key of a dynamic analysis; a static analysis "
+                                            "does not use it")
+    if not supports:
+        raise ModelError("joints", "a static analysis needs supports: add a joint of type "
+                                   "'clamp' or 'pin' (a free structure has no static solution)")
+
+
+def _check_dynamic(m, a, supports):
+    for key in ("t_end", "dt"):
+        if getattr(a, key) is None:
+            raise ModelError(f"analysis.{key}", "missing: a dynamic analysis needs t_end and dt")
+    if "steps" in a.given:
+        raise ModelError("analysis.steps", "is a key of a static analysis; a dynamic analysis "
+                                           "takes t_end and dt")
+    if a.integrator == "newmark" and "rho_inf" in a.given:
+        raise ModelError("analysis.rho_inf", "is a key of integrator = 'generalized-alpha'")
+    if a.integrator == "generalized-alpha":
+        for key in sorted(a.given & {"beta", "gamma"}):
+            raise ModelError(f"analysis.{key}", "generalized-alpha derives beta and gamma from "
+                                                "rho_inf")
+        if a.rho_inf > 1:
+            raise ModelError("analysis.rho_inf", f"must be between 0 and 1, got {a.rho_inf}")
+    if a.dt > a.t_end:
+        raise ModelError("analysis.dt", f"must not exceed t_end = {a.t_end:g}")
+    if a.t_end / a.dt > MAX_STEPS:
+        raise ModelError("analysis.dt", f"t_end / dt exceeds {MAX_STEPS} steps")
+    if a.frame == "floating" and supports:
+        raise ModelError(f"joints[{m.joints.index(supports[0]) + 1}].type",
+                         f"a {supports[0].type} is fixed in inertial space: not allowed with "
+                         "the floating frame")
+    for b in m.beams:
+        sec = m.sections[b.section]
+        for key, value in zip(("rhoJ1", "rhoJ2", "rhoJ3"), sec.J):
+            if value <= 0:
+                raise ModelError(f"sections.{b.section}.{key}", "must be positive in a dynamic "
+                                 "analysis (rotary inertia makes the rotational mass regular)")

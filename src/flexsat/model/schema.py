@@ -1,0 +1,188 @@
+"""The model file's keys: ``SCHEMA`` declares every key the reader accepts, with its type,
+default and meaning (the reader, the checks and the generated reference all use it), and the
+limits that keep a hostile file from exhausting memory."""
+
+from dataclasses import dataclass
+
+MAX_ELEMENTS = 1_000_000  # a hostile file must not exhaust memory
+MAX_LIST = 100_000
+MAX_STEPS = 10_000_000  # load or time steps of one analysis
+MAX_ITERATIONS = 1000
+MAX_MAGNITUDE = 1.0e50  # nor overflow the arithmetic (norms of cross products) of the checks
+
+
+@dataclass(frozen=True)
+class Key:
+    """One accepted key: its type, whether it is required, its default and what it means."""
+
+    type: str  # str, float, int, vec3, mat3, floats, choice, factor (a number or 2), table
+    doc: str
+    required: bool = False  # within its form, if it has one
+    default: object = None
+    choices: tuple = ()
+    positive: bool = False  # > 0
+    nonnegative: bool = False  # >= 0
+    form: str = ""  # the alternative the key belongs to: a section's "stiffness" or "material"
+    # form, a shape's type; keys of two forms do not mix. "": a key of every form
+
+
+_STIFF = "must be positive"
+_S, _M = "stiffness", "material"  # the two forms of a section
+SCHEMA = {
+    "model": {
+        "name": Key("str", "Name of the model (free text).", required=True),
+        "description": Key("str", "One-line description.", default=""),
+    },
+    # a section by its stiffnesses (form "stiffness") or by material and shape ("material")
+    "sections.*": {
+        "EA": Key("float", "Axial stiffness.", required=True, positive=True, form=_S),
+        "GA1": Key("float", "Shear stiffness along t1 (shear correction included).",
+                   required=True, positive=True, form=_S),
+        "GA2": Key("float", "Shear stiffness along t2.", required=True, positive=True, form=_S),
+        "EI1": Key("float", "Bending stiffness about t1.", required=True, positive=True,
+                   form=_S),
+        "EI2": Key("float", "Bending stiffness about t2.", required=True, positive=True,
+                   form=_S),
+        "GJ": Key("float", "Torsional stiffness.", required=True, positive=True, form=_S),
+        "rhoA": Key("float", "Mass per unit length.", required=True, positive=True, form=_S),
+        "rhoJ1": Key("float", "Mass moment of inertia per unit length about t1.",
+                     default=0.0, nonnegative=True, form=_S),
+        "rhoJ2": Key("float", "Mass moment of inertia per unit length about t2.",
+                     default=0.0, nonnegative=True, form=_S),
+        "rhoJ3": Key("float", "Mass moment of inertia per unit length about t3 "
+                     "(default rhoJ1 + rhoJ2).", nonnegative=True, form=_S),
+        "E": Key("float", "Young's modulus: EA = E A, EI1 = E I1, EI2 = E I2.", required=True,
+                 positive=True, form=_M),
+        "G": Key("float", "Shear modulus: GA_i = k_i G A, GJ = G J (give G or nu).",
+                 positive=True, form=_M),
+        "nu": Key("float", "Poisson's ratio, -1 < nu <= 0.5: G = E/(2(1 + nu)) (give G or nu).",
+                  form=_M),
+        "rho": Key("float", "Density: rhoA = rho A, rhoJ1 = rho I1, rhoJ2 = rho I2, rhoJ3 = "
+                   "rho (I1 + I2).", required=True, positive=True, form=_M),
+        "shape": Key("table", "The shape, an inline table: {type = \"rectangle\", width = b, "
+                     "height = h}, {type = \"circle\", diameter = d} or {type = \"tube\", "
+                     "outer_diameter = D, inner_diameter = d} (give shape, or A, I1, I2 and J).",
+                     form=_M),
+        "A": Key("float", "Area (a section without a shape).", positive=True, form=_M),
+        "I1": Key("float", "Second moment of area about t1 (a section without a shape).",
+                  positive=True, form=_M),
+        "I2": Key("float", "Second moment of area about t2 (a section without a shape).",
+                  positive=True, form=_M),
+        "J": Key("float", "Torsion constant, GJ = G J (a section without a shape; with a shape "
+                 "it replaces the shape's value).", positive=True, form=_M),
+        "damping": Key("float", "Stiffness-proportional material damping c (time): the "
+                       "resultants gain c C (strain rate); a mode of frequency omega is damped "
+                       "with ratio c omega / 2; rigid motion is never damped. Dynamic analyses.",
+                       default=0.0, nonnegative=True),
+        "shear_factor": Key("factor", "Shear factor k, GA_i = k_i G A: one number for both "
+                            "directions or [k1, k2], each in (0, 1] (default with a shape: "
+                            "Cowper's (1966) factor at the material's Poisson's ratio).",
+                            form=_M),
+    },
+    "sections.*.shape": {
+        "type": Key("choice", "Shape type.", required=True,
+                    choices=("rectangle", "circle", "tube")),
+        "width": Key("float", "Rectangle: side along t1 (I2 = height width^3/12).",
+                     required=True, positive=True, form="rectangle"),
+        "height": Key("float", "Rectangle: side along t2 (I1 = width height^3/12).",
+                      required=True, positive=True, form="rectangle"),
+        "diameter": Key("float", "Circle: diameter.", required=True, positive=True,
+                        form="circle"),
+        "outer_diameter": Key("float", "Tube: outer diameter.", required=True, positive=True,
+                              form="tube"),
+        "inner_diameter": Key("float", "Tube: inner diameter, smaller than the outer one "
+                              "(0: a solid circle).", required=True, nonnegative=True,
+                              form="tube"),
+    },
+    "points": {"*": Key("vec3", "Named point of the reference configuration.")},
+    "beams[]": {
+        "name": Key("str", "Unique beam name.", required=True),
+        "from": Key("str", "Start point.", required=True),
+        "to": Key("str", "End point.", required=True),
+        "section": Key("str", "Section name.", required=True),
+        "elements": Key("int", "Number of 2-node elements.", required=True, positive=True),
+        "t1": Key("vec3", "Direction of section axis t1 in the reference state (projected "
+                  "normal to the axis; default: global e3, or e1 for a beam along e3)."),
+        "arc_center": Key("vec3", "Centre of the circular arc from `from` to `to` (shorter "
+                          "arc); the beam is then initially curved."),
+    },
+    "joints[]": {
+        "type": Key("choice", "Joint type: rigid (all 6 DOFs shared), hinge (shared "
+                    "translation, each beam end its own rotation), clamp (fixed in space, no "
+                    "rotation), pin (fixed position; a hinge to the ground: each beam end "
+                    "rotates freely), revolute (two beam ends, shared translation, relative "
+                    "rotation about `axis` only).", default="rigid",
+                    choices=("rigid", "hinge", "clamp", "pin", "revolute")),
+        "at": Key("str", "Point of the joint.", required=True),
+        "axis": Key("vec3", "Revolute joint: the axis of the relative rotation, in the "
+                    "reference configuration."),
+    },
+    "masses[]": {
+        "at": Key("str", "Point carrying the mass.", required=True),
+        "mass": Key("float", "Concentrated mass.", default=0.0, nonnegative=True),
+        "inertia": Key("mat3", "Rotary inertia about the point, reference frame."),
+    },
+    "loads[]": {
+        "at": Key("str", "Point of a point load."),
+        "beam": Key("str", "Beam of a distributed load, or the beam end that takes a point "
+                    "load (a moment at a hinge; the triad of a follower load)."),
+        "force": Key("vec3", "Point force."),
+        "moment": Key("vec3", "Point moment."),
+        "distributed_force": Key("vec3", "Force per unit reference length along the beam."),
+        "distributed_moment": Key("vec3", "Moment per unit reference length along the beam."),
+        "frame": Key("choice", "Components: inertial (fixed) or along the current section "
+                     "axes t1, t2, t3 (follower).", default="fixed",
+                     choices=("fixed", "follower")),
+        "history": Key("str", "Name of the load's history (default: 1 for all t; in a static "
+                       "analysis the ramp equal to the load factor)."),
+    },
+    "histories.*": {
+        "t": Key("floats", "Increasing times (load factors in a static analysis).",
+                 required=True),
+        "value": Key("floats", "Values at those times.", required=True),
+    },
+    "initial": {
+        "velocity": Key("vec3", "Uniform initial velocity.", default=(0.0, 0.0, 0.0)),
+        "angular_velocity": Key("vec3", "Initial angular velocity about the centre of mass.",
+                                default=(0.0, 0.0, 0.0)),
+    },
+    "orbit": {
+        "mu": Key("float", "Gravitational parameter of the central body.", required=True,
+                  positive=True),
+        "position": Key("vec3", "Z(0), centre-of-mass position.", required=True),
+        "velocity": Key("vec3", "dZ/dt(0).", required=True),
+        "gravity": Key("choice", "Gravity model.", default="taylor2",
+                       choices=("taylor2", "exact")),
+        "far_field": Key("choice", "Far-field integrator.", default="rk4",
+                         choices=("rk4", "kepler")),
+        "reposition": Key("choice", "Repositioning of the floating frame.", default="auto",
+                          choices=("auto", "never")),
+    },
+    "analysis": {
+        "type": Key("choice", "Analysis type.", required=True, choices=("static", "dynamic")),
+        "frame": Key("choice", "Reference frame (default inertial; floating with [orbit]).",
+                     choices=("inertial", "floating")),
+        "t_end": Key("float", "Final time (dynamic).", positive=True),
+        "dt": Key("float", "Time step (dynamic).", positive=True),
+        "integrator": Key("choice", "Time integrator: the seed's Newmark on SO(3) (theory §8.1) or "
+                          "its Lie-group generalized-alpha extension (second order, damps the "
+                          "unresolved high frequencies).", default="newmark",
+                          choices=("newmark", "generalized-alpha")),
+        "beta": Key("float", "Newmark beta.", default=0.25, positive=True),
+        "gamma": Key("float", "Newmark gamma.", default=0.5, positive=True),
+        "rho_inf": Key("float", "Generalized-alpha: spectral radius at infinite frequency, "
+                       "0 (most dissipative) to 1 (no dissipation: Newmark's trapezoidal "
+                       "rule).", default=0.9, nonnegative=True),
+        "initial_accelerations": Key("choice", "Initial accelerations.",
+                                     default="consistent", choices=("consistent", "zero")),
+        "tolerance": Key("float", "Newton tolerance relative to the first residual of a step.",
+                         default=1.0e-8, positive=True),
+        "max_iterations": Key("int", "Newton iterations per step at most.", default=25,
+                              positive=True),
+        "steps": Key("int", "Load steps (static).", default=10, positive=True),
+        "output_every": Key("int", "Write every n-th step (the last is always written).",
+                            default=1, positive=True),
+    },
+}
+TOP_LEVEL = {"model", "sections", "points", "beams", "joints", "masses", "loads", "histories",
+             "initial", "orbit", "analysis"}

@@ -1,0 +1,102 @@
+"""The typed model: what a model file describes, as dataclasses (no dicts for the structure)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .checks import check_model
+
+@dataclass
+class Beam:
+    name: str
+    start: str
+    end: str
+    section: str
+    elements: int
+    t1: np.ndarray | None = None
+    arc_center: np.ndarray | None = None
+
+
+@dataclass
+class Joint:
+    at: str
+    type: str = "rigid"
+    axis: np.ndarray | None = None
+
+
+@dataclass
+class Mass:
+    at: str
+    mass: float = 0.0
+    inertia: np.ndarray | None = None
+
+
+@dataclass
+class Load:
+    at: str | None = None
+    beam: str | None = None
+    force: np.ndarray | None = None
+    moment: np.ndarray | None = None
+    distributed_force: np.ndarray | None = None
+    distributed_moment: np.ndarray | None = None
+    frame: str = "fixed"
+    history: str | None = None
+
+    @property
+    def distributed(self):
+        return self.distributed_force is not None or self.distributed_moment is not None
+
+
+@dataclass
+class History:
+    """Piecewise-linear history: value[0] before t[0], value[-1] after t[-1]."""
+
+    t: np.ndarray
+    value: np.ndarray
+
+    def __call__(self, t):
+        return float(np.interp(t, self.t, self.value))
+
+
+@dataclass
+class Analysis:
+    type: str
+    frame: str | None = None
+    t_end: float | None = None
+    dt: float | None = None
+    integrator: str = "newmark"
+    beta: float = 0.25
+    gamma: float = 0.5
+    rho_inf: float = 0.9
+    initial_accelerations: str = "consistent"
+    tolerance: float = 1.0e-8
+    max_iterations: int = 25
+    steps: int = 10
+    output_every: int = 1
+    given: frozenset = frozenset()  # keys the file set explicitly (to refuse unused ones)
+
+
+@dataclass
+class Model:
+    """A complete problem. Build it in Python or read it with :func:`load_model`; call
+    :meth:`check` (done by the reader) before using it."""
+
+    name: str
+    sections: dict
+    points: dict
+    beams: list
+    analysis: Analysis
+    description: str = ""
+    joints: list = field(default_factory=list)
+    masses: list = field(default_factory=list)
+    loads: list = field(default_factory=list)
+    histories: dict = field(default_factory=dict)
+    initial: dict | None = None
+    orbit: dict | None = None
+    source: str | None = None  # the model file's text, stored in results
+    file: str | None = None
+
+    def check(self):
+        """Cross-references and physical plausibility; raises ModelError."""
+        check_model(self)
+        return self
