@@ -11,8 +11,9 @@ blocks s λ_i hat(p_b) hat(e_a) (aa), −s λ_i hat(e_a) hat(p_b) (ab), and thei
 """
 
 import numpy as np
+from numba import njit
 
-from ..rotations import hat, quat_to_matrix
+from ..rotations import hat_into, quat_to_matrix_into
 
 
 def pattern(mesh):
@@ -40,28 +41,57 @@ def constraint_terms(mesh, qR, lam, scale):
     g = np.zeros((n, 2))
     hess = np.zeros((n, 2, 2, 3, 3))
     coupling = np.zeros((n, 2, 3, 2))
-    for k in range(n):
-        ea = quat_to_matrix(qR[rv.slot_a[k]]) @ rv.axis[k]
-        Rb = quat_to_matrix(qR[rv.slot_b[k]])
-        a, b = mesh.dofs_r(rv.slot_a[k]), mesh.dofs_r(rv.slot_b[k])
-        for i in range(2):
-            pb = Rb @ rv.normals[k, i]
-            c = np.cross(ea, pb)
-            g[k, i] = ea @ pb
-            li = lam[2 * k + i]
-            r[a] += scale * li * c
-            r[b] -= scale * li * c
-            coupling[k, 0, :, i] = scale * c
-            coupling[k, 1, :, i] = -scale * c
-            H_aa = scale * li * hat(pb) @ hat(ea)
-            H_ab = -scale * li * hat(ea) @ hat(pb)
-            hess[k, 0, 0] += H_aa
-            hess[k, 0, 1] += H_ab
-            hess[k, 1, 0] -= H_aa
-            hess[k, 1, 1] -= H_ab
+    revolute_forces(qR, rv.slot_a, rv.slot_b, rv.axis, rv.normals, lam, scale, mesh.n_trans,
+                    r, g, hess, coupling)
     r[mesh.lambda_offset:] = scale * g.ravel()
     transposed = coupling.transpose(0, 3, 1, 2)  # (n, 2 λ, 2 ends, 3)
     return r, g, (hess.ravel(), coupling.ravel(), transposed.ravel())
+
+
+@njit(cache=True)
+def revolute_forces(qR, slot_a, slot_b, axis, normals, lam, scale, n_trans, r, g, hess,
+                    coupling):
+    """Per joint k and constraint i: g = e_a·p_b, c = e_a × p_b with e_a = R_a e, p_b = R_b p_i;
+    moments ±s λ_i c at the rotation DOFs of a and b (into r), coupling blocks ±s c, and the
+    multiplier Hessian s λ_i hat(p_b) hat(e_a) (aa), −s λ_i hat(e_a) hat(p_b) (ab), negated for
+    b (theory §13.3)."""
+    Ra = np.empty((3, 3))
+    Rb = np.empty((3, 3))
+    he = np.empty((3, 3))
+    hp = np.empty((3, 3))
+    ea = np.empty(3)
+    pb = np.empty(3)
+    for k in range(slot_a.shape[0]):
+        quat_to_matrix_into(qR[slot_a[k]], Ra)
+        quat_to_matrix_into(qR[slot_b[k]], Rb)
+        for x in range(3):
+            ea[x] = Ra[x, 0] * axis[k, 0] + Ra[x, 1] * axis[k, 1] + Ra[x, 2] * axis[k, 2]
+        da = 3 * (n_trans + slot_a[k])
+        db = 3 * (n_trans + slot_b[k])
+        hat_into(ea, he)
+        for i in range(2):
+            for x in range(3):
+                pb[x] = (Rb[x, 0] * normals[k, i, 0] + Rb[x, 1] * normals[k, i, 1]
+                         + Rb[x, 2] * normals[k, i, 2])
+            c = (ea[1] * pb[2] - ea[2] * pb[1], ea[2] * pb[0] - ea[0] * pb[2],
+                 ea[0] * pb[1] - ea[1] * pb[0])
+            g[k, i] = ea[0] * pb[0] + ea[1] * pb[1] + ea[2] * pb[2]
+            sl = scale * lam[2 * k + i]
+            for x in range(3):
+                r[da + x] += sl * c[x]
+                r[db + x] -= sl * c[x]
+                coupling[k, 0, x, i] = scale * c[x]
+                coupling[k, 1, x, i] = -scale * c[x]
+            hat_into(pb, hp)
+            for x in range(3):
+                for y in range(3):
+                    h_aa = sl * (hp[x, 0] * he[0, y] + hp[x, 1] * he[1, y] + hp[x, 2] * he[2, y])
+                    h_ab = -sl * (he[x, 0] * hp[0, y] + he[x, 1] * hp[1, y]
+                                  + he[x, 2] * hp[2, y])
+                    hess[k, 0, 0, x, y] += h_aa
+                    hess[k, 0, 1, x, y] += h_ab
+                    hess[k, 1, 0, x, y] -= h_aa
+                    hess[k, 1, 1, x, y] -= h_ab
 
 
 class Revolutes:
