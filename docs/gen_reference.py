@@ -55,6 +55,8 @@ INTRO = {
     "orbit": "A central body and the orbit of the structure's centre of mass; the analysis is "
              "then in the floating frame.",
     "analysis": "Required. The analysis and its solver settings.",
+    "output": "When the results file is written: the steps are held in memory and written in "
+              "blocks ([Results files](results.md)).",
 }
 
 

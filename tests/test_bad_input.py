@@ -294,6 +294,19 @@ CASES = [
      "analysis.max_iterations", "positive"),
     ("zero-output-every", sub("steps = 2", "steps = 2\noutput_every = 0"),
      "analysis.output_every", "positive"),
+    # ---- output
+    ("zero-block-steps", append("\n[output]\nblock_steps = 0\n"), "output.block_steps",
+     "positive"),
+    ("fractional-block-steps", append("\n[output]\nblock_steps = 2.5\n"),
+     "output.block_steps", "integer"),
+    ("negative-flush-seconds", append("\n[output]\nflush_seconds = -1.0\n"),
+     "output.flush_seconds", "non-negative"),
+    ("string-flush-seconds", append('\n[output]\nflush_seconds = "1"\n'),
+     "output.flush_seconds", "number"),
+    ("infinite-flush-seconds", append("\n[output]\nflush_seconds = inf\n"),
+     "output.flush_seconds", "finite"),
+    ("unknown-output-key", append("\n[output]\nblocks = 8\n"), "output.blocks", "unknown"),
+    ("output-not-a-table", lambda t: "output = 3\n" + t, "output", "table"),
     # ---- beams
     ("no-beams", sub('[[beams]]\nname = "arm"\nfrom = "root"\nto = "tip"\nsection = "steel"\n'
                      'elements = 4\n', ""), "beams", "no beam"),

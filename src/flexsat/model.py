@@ -192,9 +192,17 @@ SCHEMA = {
         "output_every": Key("int", "Write every n-th step (the last is always written).",
                             default=1, positive=True),
     },
+    "output": {
+        "block_steps": Key("int", "Output steps held in memory at most, then written to the "
+                           "results file together (compressed), with the solver checkpoint of "
+                           "the last of them.", default=256, positive=True),
+        "flush_seconds": Key("float", "Wall time after the last write at which the steps held "
+                             "are written anyway (0: every step); a killed run loses at most "
+                             "the steps of this long.", default=1.0, nonnegative=True),
+    },
 }
 TOP_LEVEL = {"model", "sections", "points", "beams", "joints", "masses", "loads", "histories",
-             "initial", "orbit", "analysis"}
+             "initial", "orbit", "analysis", "output"}
 
 
 # --------------------------------------------------------------------------- model classes
@@ -269,6 +277,14 @@ class Analysis:
 
 
 @dataclass
+class Output:
+    """When the results writer writes the steps it holds in memory (the `[output]` table)."""
+
+    block_steps: int = 256
+    flush_seconds: float = 1.0
+
+
+@dataclass
 class Model:
     """A complete problem. Build it in Python or read it with :func:`load_model`; call
     :meth:`check` (done by the reader) before using it."""
@@ -285,6 +301,7 @@ class Model:
     histories: dict = field(default_factory=dict)
     initial: dict | None = None
     orbit: dict | None = None
+    output: Output = field(default_factory=Output)
     source: str | None = None  # the model file's text, stored in results
     file: str | None = None
 
@@ -353,9 +370,11 @@ def _build(data):
     orbit = _table(data, "orbit", "orbit") if "orbit" in data else None
     analysis = Analysis(**_table(data, "analysis", "analysis"),
                         given=frozenset(data["analysis"]))
+    output = Output(**_table(data, "output", "output")) if "output" in data else Output()
     return Model(name=meta["name"], description=meta["description"], sections=sections,
                  points=points, beams=beams, joints=joints, masses=masses, loads=loads,
-                 histories=histories, initial=initial, orbit=orbit, analysis=analysis)
+                 histories=histories, initial=initial, orbit=orbit, analysis=analysis,
+                 output=output)
 
 
 def _names(keys):
