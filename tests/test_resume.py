@@ -13,7 +13,7 @@ import pytest
 
 from flexsat import load_model, simulate
 from flexsat.cli import main
-from flexsat.results import open_results
+from flexsat.results import open_results, read_checkpoint
 
 from helpers import EXAMPLES
 
@@ -58,12 +58,22 @@ def test_resume_reproduces_the_uninterrupted_run(tmp_path, name, crash):
         assert np.abs(ref[key] - run[key]).max(initial=0.0) <= 1e-12 * scale, key
 
 
-MODEL = (EXAMPLES / "flying-beam-3d.toml").read_text().replace("dt = 0.1", "dt = 0.05")
+# small blocks and frequent writes: many moments at which a kill finds a write under way
+MODEL = (EXAMPLES / "flying-beam-3d.toml").read_text().replace("dt = 0.1", "dt = 0.05") + \
+    "\n[output]\nblock_steps = 8\nflush_seconds = 0.1\n"
+
+
+def started(path, inode, proc):
+    """Wait until `path` is a new file (not inode `inode`): the run, past its start-up (which
+    a loaded machine makes long), has begun to write; or until the process ended."""
+    while proc.poll() is None and not (path.exists() and path.stat().st_ino != inode):
+        time.sleep(0.01)
 
 
 def test_sigkill_at_random_moments_then_resume(tmp_path):
-    """Kill `flexsat run` with SIGKILL at 20 random moments: the file opens, every step it
-    claims is there, and --resume finishes with the results of an uninterrupted run."""
+    """Kill `flexsat run` with SIGKILL at 20 random moments of its first 1.2 s of writing: the
+    file opens, every step it claims is there, and --resume finishes with the results of an
+    uninterrupted run."""
     model = tmp_path / "m.toml"
     model.write_text(MODEL)
     reference = tmp_path / "ref.h5"
@@ -74,18 +84,24 @@ def test_sigkill_at_random_moments_then_resume(tmp_path):
     cmd = [sys.executable, "-m", "flexsat", "run", str(model), "-o", str(out), "--quiet"]
     claimed = []
     for _ in range(20):
+        inode = out.stat().st_ino if out.exists() else None
         proc = subprocess.Popen(cmd + ["--force"], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(0.7, 1.9))
+        started(out, inode, proc)
+        time.sleep(rng.uniform(0.0, 1.2))
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
         if not out.exists():
             continue
         with open_results(out) as f:
             n = len(f["time"]) if "time" in f else 0
-            for name in ("beams/beam/position", "energy/kinetic", "checkpoint/system/d"):
+            for name in ("beams/beam/position", "energy/kinetic"):
                 if n:
                     assert len(f[name]) >= n and np.all(np.isfinite(f[name][:n]))
+            if n:
+                state, t, steps = read_checkpoint(f)
+                assert steps <= n and t == f["time"][steps - 1]
+                assert np.all(np.isfinite(state["system/d"]))
         claimed.append(n)
         if n == 0:
             continue

@@ -175,12 +175,16 @@ def cmd_run(args):
         raise ModelError("-o", f"the results file {out} exists: --force overwrites it, "
                                "--resume continues it")
     if args.resume:
-        from .results import Results
+        from .results import open_results
 
-        with Results(out) as r:
-            if r.attrs.get("status") == "complete" and r.attrs.get("model") == model.source:
-                print(f"results: {out} is complete")
-                return 0
+        try:
+            with open_results(out) as f:
+                done = f.attrs.get("status") == "complete" and f.attrs.get("model") == model.source
+        except OSError:  # not readable: resuming says why
+            done = False
+        if done:
+            print(f"results: {out} is complete")
+            return 0
     progress = _Progress(args.quiet, args.verbose)
     try:
         simulate(model, output=out, progress=progress, resume=args.resume)

@@ -1,22 +1,34 @@
-"""Results file, HDF5 format version 1 (MODEL_FORMAT.md §3): writer and reader.
+"""Results file, HDF5 format version 1: writer and reader.
 
-The writer appends each output step to resizable datasets and flushes the file, so that every
-complete step can be read while the run goes on. ``/`` carries ``status`` = running, complete or
-failed and a ``message``. Additions to the v1 layout: ``/beams/NAME/strain`` (ne, 6) holds the
-material strains (Γ − Γ0, K − K0) and ``/beams/NAME/stress`` (ne, 6) the material resultants
-(N, M) of the beam's elements, ``/analysis`` attribute = "static" | "dynamic", and at the end
-``/repositionings``, the number of re-centrings of the floating frame.
+The writer holds the output steps in memory and writes them in blocks: every dataset's steps
+of the block (compressed, checksummed, chunked along time), `/time` last, then a flush, so
+every step that `/time` claims can be read while the run goes on. ``/`` carries
+``status`` = running, complete or failed and a ``message``. Additions to the v1 layout:
+``/beams/NAME/strain`` (ne, 6) holds the material strains (Γ − Γ0, K − K0) and
+``/beams/NAME/stress`` (ne, 6) the material resultants (N, M) of the beam's elements,
+``/analysis`` attribute = "static" | "dynamic", at the end ``/repositionings``, the number of
+re-centrings of the floating frame, and ``/checkpoint``, the solver state to resume from: two
+slots ``slot0``, ``slot1`` and ``valid`` (2,), the number of steps each slot's state follows
+(0: none, or being written), ``time`` (2,) the time of that step. Files written before held
+``/checkpoint`` as a time series of states, one per step; they are read and resumed alike.
 """
 
 import os
+import shutil
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from time import monotonic
 
 import h5py
 import numpy as np
 
 FORMAT = "flexsat-results"
 FORMAT_VERSION = 1
+# gzip rather than lzf: every HDF5 reader has it; the byte shuffle makes floats compress
+FILTERS = {"compression": "gzip", "compression_opts": 1, "shuffle": True, "fletcher32": True}
+CHUNK_BYTES = 2**19  # a chunk at most this large (HDF5 caches chunks up to 1 MiB per dataset)
+BUFFER_BYTES = 2**26  # steps held in memory at most this large: their block is written sooner
+SLOTS = ("checkpoint/slot0", "checkpoint/slot1")
 
 
 def software_version():
@@ -27,81 +39,150 @@ def software_version():
 
 
 class ResultsWriter:
-    """Append-only, crash-consistent writer; one :meth:`append` per output step.
+    """Buffered, crash-consistent writer; one :meth:`append` per output step.
 
-    The file is written in HDF5's single-writer/multiple-reader (SWMR) mode once the first step
-    has created every dataset: each step is appended to every dataset, `/time` last, and flushed,
-    so a reader (or a file left by a killed run) sees every step that `/time` claims. Each step
-    also appends the full solver state under `/checkpoint`, from which `--resume` continues.
-    Root attributes (status, message) are written when the file is not in SWMR mode: at the
-    start and after the run, so a killed run leaves status "running"."""
+    The steps are held in memory and written in blocks (``model.output``): when the steps held
+    reach ``block_steps`` or ``flush_seconds`` of wall time have passed since the last write,
+    and at :meth:`close`. The first block sets the chunk length along time: the block, or the
+    steps the run makes in ``flush_seconds`` if fewer; later blocks end at multiples of it, so
+    that a chunk is seldom written twice (in SWMR mode, file space freed by a rewrite is never
+    reused). After its time series a block writes the solver state of its last step into the
+    older of two checkpoint slots, invalidating the slot first and validating it after, so
+    that a kill during the write leaves the other slot valid. The file only changes in HDF5's
+    single-writer/multiple-reader (SWMR) mode or as a complete file moved into place, so a
+    kill at any moment leaves a file that readers open (``open_results``)."""
 
     def __init__(self, path, model, mesh, resume=False):
-        self.path = path
-        self.datasets = {}  # open handles of the time series, by path
+        self.path = Path(path)
+        self.block_steps = model.output.block_steps
+        self.flush_seconds = model.output.flush_seconds
+        self.pending, self.pending_bytes = [], 0  # the appended steps not written yet
+        self.state = None  # (steps, time, solver state) of the last appended step
+        self.arrivals = []  # wall times of the steps appended before the first write
         if resume:
-            self.file = _reopen(path, model)
-            self.count = len(self.file["time"])
-            self.file.attrs["status"] = "running"
-            self.file.attrs["message"] = ""
-            self.file.flush()
-            self.file.swmr_mode = True
+            self.file, self.count, self.chunk = _reopen(self.path, model, self.block_steps)
+            self._open_datasets()
+            self.slot = int(np.argmin(self.valid[()]))
+            self.last_write = monotonic()
             return
-        self.file = h5py.File(path, "w", libver="latest")
-        attrs = self.file.attrs
-        attrs["format"] = FORMAT
-        attrs["format_version"] = FORMAT_VERSION
-        attrs["model"] = model.source or ""
-        attrs["software_version"] = software_version()
-        attrs["status"] = "running"
-        attrs["message"] = ""
-        attrs["quaternion_order"] = "xyzw"
-        attrs["analysis"] = model.analysis.type
-        for name, nodes in mesh.beams.items():
-            self.file[f"beams/{name}/reference"] = mesh.X[nodes.slot_t]
-        self.count = 0
-        self.file.flush()
+        self.file, self.count, self.chunk, self.slot = None, 0, self.block_steps, 0
+        self.last_write = None
+        self.attrs = {"format": FORMAT, "format_version": FORMAT_VERSION,
+                      "model": model.source or "", "software_version": software_version(),
+                      "status": "running", "message": "", "quaternion_order": "xyzw",
+                      "analysis": model.analysis.type}
+        self.static = {f"beams/{name}/reference": mesh.X[nodes.slot_t]
+                       for name, nodes in mesh.beams.items()}
+        _publish(self.path, self._skeleton)
+
+    def _skeleton(self, f):
+        """The root attributes and the datasets without a time axis."""
+        f.attrs.update(self.attrs)
+        for key, value in self.static.items():
+            f[key] = value
+
+    def _open_datasets(self):
+        """Handles of the time series, the checkpoint slots and their marker."""
+        self.series, self.slots = {}, ({}, {})
+        self.file.visititems(lambda name, obj: self.series.__setitem__(name, obj)
+                             if isinstance(obj, h5py.Dataset) and obj.maxshape[:1] == (None,)
+                             else None)
+        for slot, handles in zip(SLOTS, self.slots):
+            self.file[slot].visititems(lambda name, obj, handles=handles: handles.__setitem__(
+                name, obj) if isinstance(obj, h5py.Dataset) else None)
+        self.valid, self.times = self.file["checkpoint/valid"], self.file["checkpoint/time"]
 
     def checkpoint(self):
-        """The solver state saved with the last complete step."""
-        group = self.file["checkpoint"]
-        state = {}
-        group.visititems(lambda name, obj: state.__setitem__(name, obj[self.count - 1])
-                         if isinstance(obj, h5py.Dataset) else None)
-        return state, float(self.file["time"][self.count - 1])
+        """The solver state of the valid checkpoint and the time of its step."""
+        state, time, _ = read_checkpoint(self.file)
+        return state, time
 
-    def append(self, record, state=None):
-        """Add one step: {dataset path: value of that step}, and the solver state."""
-        items = dict(record)
-        items.update({f"checkpoint/{k}": v for k, v in (state or {}).items()})
-        time = items.pop("time")
-        for key, value in list(items.items()) + [("time", time)]:
-            value = np.asarray(value)
-            ds = self.datasets.get(key)
-            if ds is None:
-                if key in self.file:
-                    ds = self.file[key]
-                else:
-                    chunk = (max(1, min(64, 2**16 // max(1, value.size))),) + value.shape
-                    ds = self.file.create_dataset(key, shape=(0,) + value.shape,
-                                                  dtype=value.dtype, chunks=chunk,
-                                                  maxshape=(None,) + value.shape)
-                self.datasets[key] = ds
-            ds.resize(self.count + 1, axis=0)
-            ds[self.count] = value
-        self.count += 1
+    def append(self, record, state):
+        """Add one step: {dataset path: value of that step, "time": t}, and the solver state
+        {name: array} at that step (the same names and shapes every step)."""
+        now = monotonic()
+        if self.last_write is None:  # the first step starts the clock
+            self.last_write = now
+        if self.file is None:
+            self.arrivals.append(now)
+        step = {key: np.array(value) for key, value in record.items()}  # copies: the caller
+        state = {key: np.array(value) for key, value in state.items()}  # may reuse its arrays
+        self.pending.append(step)  # (an interruption here: the previous state is checkpointed)
+        self.state = (self.count + len(self.pending), float(step["time"]), state)
+        self.pending_bytes += sum(value.nbytes for value in step.values())
+        if (self.count + len(self.pending)) % self.chunk == 0 or \
+                self.pending_bytes >= BUFFER_BYTES or now - self.last_write >= self.flush_seconds:
+            self._write()
+
+    def _chunk_steps(self):
+        """Steps per chunk: `block_steps`, or the steps made in `flush_seconds` at the median
+        pace of the steps so far (robust to a slow first step) if fewer; at least one."""
+        gaps = np.diff(self.arrivals)
+        gap = np.median(gaps) if len(gaps) else np.inf
+        per_flush = self.flush_seconds / gap if gap > 0 else np.inf
+        return max(1, round(min(self.block_steps, per_flush)))
+
+    def _create(self):
+        """The file with the pending steps, every dataset created; then opened in SWMR mode."""
+        self.chunk = self._chunk_steps()
+
+        def build(f):
+            self._skeleton(f)
+            for key in self.pending[0]:
+                _create_series(f, key, np.stack([step[key] for step in self.pending]),
+                               self.chunk)
+            _create_checkpoint(f, *self.state)
+
+        _publish(self.path, build)
+        self.file, self.slot = _open_swmr(self.path), 1
+        self._open_datasets()
+
+    def _write(self):
+        """Write the pending steps, every dataset and `/time` last, then the checkpoint. Until
+        its last line it may be repeated (after an interruption) with the same effect."""
+        start = self.count
+        stop = start + len(self.pending)
+        if self.file is None:
+            self._create()
+        else:
+            for key in sorted(self.pending[0], key=lambda k: k == "time"):
+                ds = self.series[key]
+                ds.resize(stop, axis=0)
+                ds[start:stop] = np.stack([step[key] for step in self.pending])
+            self.file.flush()
+            self._write_checkpoint(*self.state)
+        self.count, self.pending, self.pending_bytes = stop, [], 0
+        self.last_write = monotonic()
+
+    def _write_checkpoint(self, steps, time, state):
+        """The state into the older slot: invalidated, written, validated, each flushed."""
+        self.valid[self.slot] = 0
         self.file.flush()
-        if not self.file.swmr_mode:
-            self.file.swmr_mode = True
+        for key, value in state.items():
+            ds = self.slots[self.slot][key]
+            if np.result_type(value, ds.dtype) != ds.dtype:
+                raise ValueError(f"checkpoint {key}: {value.dtype} does not fit the {ds.dtype} "
+                                 "of the first step")
+            ds[()] = value
+        self.times[self.slot] = time
+        self.file.flush()
+        self.valid[self.slot] = steps
+        self.file.flush()
+        self.slot = 1 - self.slot
 
     def close(self, status, message, **attrs):
-        """Final status and message, and any run statistics as further root attributes."""
+        """Write the pending steps; final status and message, and any run statistics as
+        further root attributes."""
+        final = {"status": status, "message": message, **attrs}
+        if self.pending:
+            self._write()
+        if self.file is None:  # no step: the skeleton with the final attributes
+            self.attrs.update(final)
+            _publish(self.path, self._skeleton)
+            return
         self.file.close()
-        with h5py.File(self.path, "r+") as f:
-            f.attrs["status"] = status
-            f.attrs["message"] = message
-            for key, value in attrs.items():
-                f.attrs[key] = value
+        # into a copy: attributes written in SWMR mode may be unreadable after a kill
+        _publish(self.path, lambda f: f.attrs.update(final), copy=True)
 
 
 class ResumeError(ValueError):
@@ -109,18 +190,80 @@ class ResumeError(ValueError):
 
 
 def open_results(path):
-    """Open a results file for reading, also one left by a killed run (still flagged as open
-    for SWMR writing, which only a SWMR reader accepts)."""
+    """Open a results file for reading, also one being written or left by a killed run (still
+    flagged as open for SWMR writing, which only a SWMR reader accepts)."""
     try:
         return h5py.File(path, "r")
     except OSError:
         return h5py.File(path, "r", swmr=True)
 
 
-def _reopen(path, model):
-    """Rewrite the results file with its complete steps only (a killed run's file stays
-    flagged as open for writing; its readable part is copied), and open it for appending."""
-    path = Path(path)
+def read_checkpoint(file):
+    """The valid solver checkpoint of an open results file: (state, time, steps), `steps` the
+    number of time-series steps it follows; None if there is none. Files of earlier versions
+    hold one state per step: the last complete step's is taken."""
+    if "checkpoint" not in file or "time" not in file:
+        return None
+    group, state = file["checkpoint"], {}
+    if "valid" in group:
+        valid = group["valid"][()]
+        slot = int(np.argmax(valid))
+        steps, row = int(valid[slot]), ()
+        time = float(group["time"][slot])
+        group = group[f"slot{slot}"]
+    else:  # one state per step
+        steps = len(file["time"])
+        row = steps - 1
+        time = float(file["time"][row]) if steps else 0.0
+    if steps == 0:
+        return None
+    group.visititems(lambda name, obj: state.__setitem__(name, obj[row])
+                     if isinstance(obj, h5py.Dataset) else None)
+    return state, time, steps
+
+
+def _create_series(f, name, steps, chunk):
+    """A time series (resizable along time) holding `steps`, (n, ...): `chunk` steps a chunk
+    (fewer for large steps), compressed and checksummed."""
+    shape = steps.shape[1:]
+    chunk = max(1, min(chunk, CHUNK_BYTES // max(1, steps[0].nbytes)))
+    f.create_dataset(name, data=steps, maxshape=(None,) + shape, chunks=(chunk,) + shape,
+                     **FILTERS)
+
+
+def _create_checkpoint(f, steps, time, state):
+    """Both checkpoint slots, fixed-shape datasets holding `state`, slot 0 valid for `steps`."""
+    for slot in SLOTS:
+        for key, value in state.items():
+            f[f"{slot}/{key}"] = np.asarray(value)
+    f["checkpoint/valid"] = np.array([steps, 0], dtype=np.int64)
+    f["checkpoint/time"] = np.array([time, 0.0])
+
+
+def _publish(path, build, copy=False):
+    """Write a complete file by `build(file)` under a temporary name, a new file or (`copy`) a
+    copy of `path`, and move it over `path`: a kill leaves the old file or the new one, never
+    one flagged as open for writing outside SWMR mode (which no reader opens)."""
+    tmp = path.with_name(path.name + ".tmp")
+    if copy:
+        shutil.copyfile(path, tmp)
+    with h5py.File(tmp, "r+" if copy else "w", libver="latest") as f:
+        build(f)
+    os.replace(tmp, path)
+
+
+def _open_swmr(path):
+    """Open a closed results file for appending, in SWMR mode from its first byte written."""
+    fapl = h5py.h5p.create(h5py.h5p.FILE_ACCESS)
+    fapl.set_libver_bounds(h5py.h5f.LIBVER_LATEST, h5py.h5f.LIBVER_LATEST)
+    flags = h5py.h5f.ACC_RDWR | h5py.h5f.ACC_SWMR_WRITE
+    return h5py.File(h5py.h5f.open(os.fsencode(path), flags, fapl))
+
+
+def _reopen(path, model, block_steps):
+    """Rewrite the results file with its steps up to the valid checkpoint (a killed run's file
+    stays flagged as open for writing; its readable part is copied) and open it for appending.
+    Returns the file, its number of steps and its chunk length along time."""
     try:
         src = open_results(path)
     except OSError as exc:
@@ -130,26 +273,34 @@ def _reopen(path, model):
             raise ResumeError("not a flexsat results file")
         if src.attrs.get("model") != (model.source or ""):
             raise ResumeError("the results file was made by a different model text")
-        if "checkpoint" not in src or "time" not in src or len(src["time"]) == 0:
+        found = read_checkpoint(src)
+        if found is None:
             raise ResumeError("the results file holds no complete step to resume from")
-        n = len(src["time"])
-        tmp = path.with_name(path.name + ".resume")
-        with h5py.File(tmp, "w", libver="latest") as dst:
-            dst.attrs.update(dict(src.attrs))
+        state, time, steps = found
+        attrs = dict(src.attrs) | {"status": "running", "message": ""}
+        # the chunk length the run chose; an earlier layout's file: the block
+        chunk = src["time"].chunks[0] if "valid" in src["checkpoint"] else block_steps
+        series, static = {}, {}
 
-            def copy(name, obj):
-                if not isinstance(obj, h5py.Dataset):
-                    return
-                if obj.maxshape[0] is None:  # a time series: its complete steps
-                    data = obj[:n]
-                    dst.create_dataset(name, data=data, maxshape=(None,) + data.shape[1:],
-                                       chunks=obj.chunks)
+        def keep(name, obj):
+            if isinstance(obj, h5py.Dataset) and not name.startswith("checkpoint/"):
+                if obj.maxshape[:1] == (None,):  # a time series
+                    series[name] = obj[:steps]
                 else:
-                    dst.create_dataset(name, data=obj[()])
+                    static[name] = obj[()]
 
-            src.visititems(copy)
-    os.replace(tmp, path)
-    return h5py.File(path, "r+", libver="latest")
+        src.visititems(keep)
+
+    def build(f):
+        f.attrs.update(attrs)
+        for name, value in static.items():
+            f[name] = value
+        for name, value in series.items():
+            _create_series(f, name, value, chunk)
+        _create_checkpoint(f, steps, time, state)
+
+    _publish(path, build)
+    return _open_swmr(path), steps, chunk
 
 
 def _rotation_stack(q):
@@ -210,7 +361,12 @@ class Results:
     def __init__(self, path):
         self.file = open_results(path)
         if self.file.attrs.get("format") != FORMAT:
+            self.file.close()
             raise ValueError(f"{path}: not a flexsat results file")
+        if "time" not in self.file:
+            self.file.close()
+            raise KeyError(f"{path}: the file holds no written step (the run stopped before "
+                           "its first output step)")
         self.attrs = dict(self.file.attrs)
         self.time = self.file["time"][()]
 

@@ -1,0 +1,215 @@
+"""The buffered results writer: blocks, the [output] policy, checkpoint slots that survive a
+torn write, checksummed time series, and files of the earlier layout (one checkpoint per
+step)."""
+
+import signal
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from flexsat import Results, load_model, loads_model, simulate
+from flexsat.cli import main
+from flexsat.mesh import build_mesh
+from flexsat import results
+from flexsat.results import ResultsWriter, open_results, read_checkpoint
+
+from helpers import EXAMPLES
+
+# the flying beam for 2 s: 21 written steps of a dynamic run (integrator state to checkpoint)
+FLYING = (EXAMPLES / "flying-beam-3d.toml").read_text().replace("t_end = 15.0", "t_end = 2.0")
+STEPS = 21
+
+KILLED_RUN = """
+import os, signal, sys
+from flexsat import load_model, simulate
+
+def progress(k, n, t, res):
+    if k == int(sys.argv[3]):
+        os.kill(os.getpid(), signal.SIGKILL)
+
+simulate(load_model(sys.argv[1]), output=sys.argv[2], progress=progress)
+"""
+
+
+def with_output(block_steps, flush_seconds):
+    return FLYING + f"\n[output]\nblock_steps = {block_steps}\nflush_seconds = {flush_seconds}\n"
+
+
+def series(path):
+    """{path: array} of every time series except the checkpoint, and the checkpoint found."""
+    out = {}
+    with open_results(path) as f:
+        f.visititems(lambda name, obj: out.__setitem__(name, obj[()])
+                     if isinstance(obj, h5py.Dataset) and obj.maxshape[:1] == (None,) else None)
+        return out, read_checkpoint(f)
+
+
+def same(a, b, steps=None):
+    assert a.keys() == b.keys()
+    for key in a:
+        ref = b[key] if steps is None else b[key][:steps]
+        assert a[key].shape == ref.shape, key
+        assert np.array_equal(a[key], ref), key
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "ref.h5"
+    simulate(loads_model(FLYING), output=out)
+    return series(out)[0]
+
+
+@pytest.mark.parametrize("block_steps, flush_seconds, kill_at, written", [
+    (4, 1000.0, 7, 8),      # killed right after a block
+    (4, 1000.0, 9, 8),      # killed inside a block: its steps are lost, the earlier kept
+    (1, 1000.0, 5, 6),      # block_steps = 1: every step written
+    (1000, 0.0, 5, 6),      # flush_seconds = 0: every step written
+])
+def test_killed_run_holds_exactly_the_written_blocks(tmp_path, reference, block_steps,
+                                                     flush_seconds, kill_at, written):
+    """SIGKILL after step `kill_at`: the file holds the written blocks, every dataset with the
+    same steps as /time, the checkpoint of their last step; --resume completes the run."""
+    model = tmp_path / "m.toml"
+    model.write_text(with_output(block_steps, flush_seconds))
+    out = tmp_path / "m.h5"
+    run = subprocess.run([sys.executable, "-c", KILLED_RUN, str(model), str(out), str(kill_at)])
+    assert run.returncode == -signal.SIGKILL
+    data, (state, time, steps) = series(out)
+    same(data, reference, written)
+    assert steps == written and time == reference["time"][written - 1]
+    assert np.all(np.isfinite(state["system/d"]))
+    simulate(load_model(model), output=out, resume=True)
+    data, _ = series(out)
+    same(data, reference)
+
+
+def test_torn_checkpoint_write_falls_back_to_the_other_slot(tmp_path, reference):
+    """Garbage in the newer slot, its validity marker cleared (a kill while it was written):
+    the older slot is the checkpoint, --resume keeps the steps up to it and reproduces the
+    run."""
+    model = loads_model(with_output(4, 1000.0))
+    out = tmp_path / "m.h5"
+    simulate(model, output=out)
+    with h5py.File(out, "r+") as f:
+        valid = f["checkpoint/valid"][()]
+        assert sorted(valid) == [STEPS - 1, STEPS]  # the close, and the block before it
+        newer = int(np.argmax(valid))
+        f[f"checkpoint/slot{newer}"].visititems(
+            lambda name, obj: obj.__setitem__((), np.full(obj.shape, np.nan))
+            if isinstance(obj, h5py.Dataset) else None)
+        f["checkpoint/valid"][newer] = 0
+    state, time, steps = series(out)[1]
+    assert steps == STEPS - 1 and time == reference["time"][STEPS - 2]
+    assert np.all(np.isfinite(state["system/d"]))
+    writer = ResultsWriter(out, model, build_mesh(model), resume=True)
+    assert len(writer.file["time"]) == STEPS - 1
+    writer.close("failed", "interrupted")
+    simulate(model, output=out, resume=True)
+    same(series(out)[0], reference)
+
+
+def test_every_time_series_is_compressed_and_checksummed(tmp_path):
+    """fletcher32 and gzip on every time series, chunked by the block, also after a resume;
+    the checkpoint holds fixed-shape slots, not a time series."""
+    model = loads_model(with_output(8, 1000.0))
+    out = tmp_path / "m.h5"
+    simulate(model, output=out)
+    for resumed in (False, True):
+        if resumed:
+            simulate(model, output=out, resume=True)
+        found = []
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.maxshape[:1] == (None,):
+                found.append(name)
+                assert obj.fletcher32 and obj.compression == "gzip" and obj.shuffle, name
+                assert obj.chunks[0] == 8, name
+                assert not name.startswith("checkpoint"), name
+
+        with h5py.File(out, "r") as f:
+            f.visititems(visit)
+            assert f["checkpoint/slot0/system/d"].shape == f["checkpoint/slot1/system/d"].shape
+        assert "time" in found and "beams/beam/rotation" in found and len(found) > 15
+
+
+def test_the_old_layout_is_read_and_resumed(tmp_path, reference):
+    """A file of the earlier layout (/checkpoint a time series, one state per step) reads as
+    before, and --resume continues it from its last step into the new layout."""
+    model = loads_model(with_output(4, 1000.0))
+    out = tmp_path / "m.h5"
+    simulate(model, output=out)
+    old = tmp_path / "old.h5"
+    with h5py.File(out, "r") as src, h5py.File(old, "w", libver="latest") as dst:
+        n = 12
+        dst.attrs.update(dict(src.attrs) | {"status": "failed"})
+        for name, value in series(out)[0].items():
+            dst.create_dataset(name, data=value[:n], maxshape=(None,) + value.shape[1:])
+        for name in src["beams"]:
+            dst[f"beams/{name}/reference"] = src[f"beams/{name}/reference"][()]
+        # the state after step n from a run killed there; before it, garbage
+        model_n = tmp_path / "n.toml"
+        model_n.write_text(with_output(1, 1000.0))
+        subprocess.run([sys.executable, "-c", KILLED_RUN, str(model_n), str(tmp_path / "n.h5"),
+                        str(n - 1)])
+        states = series(tmp_path / "n.h5")[1][0]
+        for name, value in states.items():
+            steps = np.repeat(np.asarray(value)[None], n, axis=0)
+            steps[:-1] = -1
+            dst.create_dataset(f"checkpoint/{name}", data=steps,
+                               maxshape=(None,) + steps.shape[1:])
+    with Results(old) as r:
+        assert np.array_equal(r.time, reference["time"][:n])
+        assert np.array_equal(r.beam("beam").position, reference["beams/beam/position"][:n])
+    state, time, steps = series(old)[1]
+    assert steps == n and time == reference["time"][n - 1]
+    old.with_suffix(".toml").write_text(with_output(4, 1000.0))
+    assert main(["run", str(old.with_suffix(".toml")), "--resume", "--quiet"]) == 0
+    same(series(old)[0], reference)
+    with h5py.File(old, "r") as f:
+        assert f.attrs["status"] == "complete" and "valid" in f["checkpoint"]
+
+
+def test_the_time_trigger_and_the_chunk_length(tmp_path, monkeypatch):
+    """A step every 1/8 s, flush_seconds = 1: the first write comes 1 s after the first step
+    and sets the chunk to the 8 steps a second; later blocks end at multiples of 8."""
+    model = loads_model(with_output(256, 1.0))
+    clock = [0.0]
+    monkeypatch.setattr(results, "monotonic", lambda: clock[0])
+    writer = ResultsWriter(tmp_path / "m.h5", model, build_mesh(model))
+    written = []
+    for k in range(30):
+        clock[0] = k / 8
+        writer.append({"time": k / 8, "x": np.full(3, k)}, {"s": np.array(float(k))})
+        written.append(writer.count)
+    assert written == [0] * 8 + [9] * 7 + [16] * 8 + [24] * 7
+    writer.close("complete", "")
+    with h5py.File(tmp_path / "m.h5", "r") as f:
+        assert f["x"].chunks == (8, 3) and f["time"].chunks == (8,)
+        assert np.array_equal(f["x"][:, 0], np.arange(30))
+        assert read_checkpoint(f)[1:] == (29 / 8, 30)
+
+
+def test_a_run_without_a_written_step(tmp_path, capsys):
+    """A run killed before its first write leaves a closed file (no SWMR flag to trip a plain
+    reader); a run that fails there has status failed; readers say it holds no step."""
+    model = tmp_path / "m.toml"
+    model.write_text(with_output(1000, 1000.0))
+    out = tmp_path / "m.h5"
+    run = subprocess.run([sys.executable, "-c", KILLED_RUN, str(model), str(out), "5"])
+    assert run.returncode == -signal.SIGKILL
+    with h5py.File(out, "r") as f:
+        assert f.attrs["status"] == "running" and "time" not in f
+    assert main(["run", str(model), "--resume", "--quiet"]) == 2
+    assert "no complete step" in capsys.readouterr().err
+    m = load_model(model)
+    ResultsWriter(out, m, build_mesh(m)).close("failed", "step at time 0 failed")
+    with pytest.raises(KeyError, match="no written step"):
+        Results(out)
+    assert main(["info", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "status     failed: step at time 0 failed" in text and "steps      0 written" in text
+    assert main(["plot", str(out), "energy"]) == 2
+    assert "no written step" in capsys.readouterr().err
