@@ -10,11 +10,11 @@ import h5py
 import numpy as np
 import pytest
 
-from flexsat import Results, load_model, loads_model, simulate
+from flexsat import Results, load_model, loads_model, results, simulate
+from flexsat.checkpoint import read_checkpoint
 from flexsat.cli import main
 from flexsat.mesh import build_mesh
-from flexsat import results
-from flexsat.results import ResultsWriter, open_results, read_checkpoint
+from flexsat.results import ResultsWriter, open_results
 
 from helpers import EXAMPLES
 
@@ -96,14 +96,16 @@ def test_torn_checkpoint_write_falls_back_to_the_other_slot(tmp_path, reference)
     with h5py.File(out, "r+") as f:
         valid = f["checkpoint/valid"][()]
         assert sorted(valid) == [STEPS - 1, STEPS]  # the close, and the block before it
-        newer = int(np.argmax(valid))
-        f[f"checkpoint/slot{newer}"].visititems(
-            lambda name, obj: obj.__setitem__((), np.full(obj.shape, np.nan))
-            if isinstance(obj, h5py.Dataset) else None)
-        f["checkpoint/valid"][newer] = 0
+        newer = f[f"checkpoint/slot{int(np.argmax(valid))}"]
+        garbage = np.random.default_rng(1).bytes(newer.dtype.itemsize)
+        newer[()] = np.frombuffer(garbage, newer.dtype)[0]
+        f["checkpoint/valid"][int(np.argmax(valid))] = 0
     state, time, steps = series(out)[1]
     assert steps == STEPS - 1 and time == reference["time"][STEPS - 2]
     assert np.all(np.isfinite(state["system/d"]))
+    with h5py.File(out, "r+") as f:  # a marker that claims more steps than /time holds
+        f["checkpoint/valid"][int(np.argmin(f["checkpoint/valid"][()]))] = STEPS + 3
+    assert series(out)[1][2] == STEPS - 1
     writer = ResultsWriter(out, model, build_mesh(model), resume=True)
     assert len(writer.file["time"]) == STEPS - 1
     writer.close("failed", "interrupted")
@@ -131,7 +133,9 @@ def test_every_time_series_is_compressed_and_checksummed(tmp_path):
 
         with h5py.File(out, "r") as f:
             f.visititems(visit)
-            assert f["checkpoint/slot0/system/d"].shape == f["checkpoint/slot1/system/d"].shape
+            slots = f["checkpoint/slot0"], f["checkpoint/slot1"]
+            assert slots[0].shape == slots[1].shape == () and slots[0].dtype == slots[1].dtype
+            assert slots[0].dtype["system/d"].shape == (11, 3)
         assert "time" in found and "beams/beam/rotation" in found and len(found) > 15
 
 

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from flexsat import load_model, simulate
+from flexsat.checkpoint import read_checkpoint
 from flexsat.cli import main
-from flexsat.results import open_results, read_checkpoint
+from flexsat.results import open_results
 
 from helpers import EXAMPLES
 

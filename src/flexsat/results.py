@@ -1,16 +1,14 @@
 """Results file, HDF5 format version 1: writer and reader.
 
 The writer holds the output steps in memory and writes them in blocks: every dataset's steps
-of the block (compressed, checksummed, chunked along time), `/time` last, then a flush, so
-every step that `/time` claims can be read while the run goes on. ``/`` carries
+of the block (compressed, checksummed, chunked along time) and a flush, then `/time` and a
+flush, so every step that `/time` claims can be read while the run goes on. ``/`` carries
 ``status`` = running, complete or failed and a ``message``. Additions to the v1 layout:
 ``/beams/NAME/strain`` (ne, 6) holds the material strains (Γ − Γ0, K − K0) and
 ``/beams/NAME/stress`` (ne, 6) the material resultants (N, M) of the beam's elements,
 ``/analysis`` attribute = "static" | "dynamic", at the end ``/repositionings``, the number of
-re-centrings of the floating frame, and ``/checkpoint``, the solver state to resume from: two
-slots ``slot0``, ``slot1`` and ``valid`` (2,), the number of steps each slot's state follows
-(0: none, or being written), ``time`` (2,) the time of that step. Files written before held
-``/checkpoint`` as a time series of states, one per step; they are read and resumed alike.
+re-centrings of the floating frame, and ``/checkpoint``, the solver state to resume from
+(:mod:`flexsat.checkpoint`).
 """
 
 import os
@@ -22,13 +20,14 @@ from time import monotonic
 import h5py
 import numpy as np
 
+from .checkpoint import SLOTS, create_checkpoint, fill, read_checkpoint, state_type
+
 FORMAT = "flexsat-results"
 FORMAT_VERSION = 1
 # gzip rather than lzf: every HDF5 reader has it; the byte shuffle makes floats compress
 FILTERS = {"compression": "gzip", "compression_opts": 1, "shuffle": True, "fletcher32": True}
 CHUNK_BYTES = 2**19  # a chunk at most this large (HDF5 caches chunks up to 1 MiB per dataset)
 BUFFER_BYTES = 2**26  # steps held in memory at most this large: their block is written sooner
-SLOTS = ("checkpoint/slot0", "checkpoint/slot1")
 
 
 def software_version():
@@ -46,18 +45,20 @@ class ResultsWriter:
     and at :meth:`close`. The first block sets the chunk length along time: the block, or the
     steps the run makes in ``flush_seconds`` if fewer; later blocks end at multiples of it, so
     that a chunk is seldom written twice (in SWMR mode, file space freed by a rewrite is never
-    reused). After its time series a block writes the solver state of its last step into the
-    older of two checkpoint slots, invalidating the slot first and validating it after, so
-    that a kill during the write leaves the other slot valid. The file only changes in HDF5's
-    single-writer/multiple-reader (SWMR) mode or as a complete file moved into place, so a
-    kill at any moment leaves a file that readers open (``open_results``)."""
+    reused). A block writes its time series and the solver state of its last step, into the
+    older of two checkpoint slots, and flushes; then `/time` and the slot's marker, and flushes
+    again. So a kill at any moment leaves `/time` claiming only steps whose data is there and
+    a valid checkpoint (:func:`read_checkpoint`). The file only changes in HDF5's
+    single-writer/multiple-reader (SWMR) mode or as a complete file moved into place, so it
+    always opens for reading (``open_results``)."""
 
     def __init__(self, path, model, mesh, resume=False):
         self.path = Path(path)
         self.block_steps = model.output.block_steps
         self.flush_seconds = model.output.flush_seconds
-        self.pending, self.pending_bytes = [], 0  # the appended steps not written yet
-        self.state = None  # (steps, time, solver state) of the last appended step
+        self.rows, self.held = None, 0  # {dataset path: buffer of steps}, the steps held
+        self.records = None  # two solver states (compound records), the latest and a spare
+        self.state = None  # (steps, time, record) of the last appended step
         self.arrivals = []  # wall times of the steps appended before the first write
         if resume:
             self.file, self.count, self.chunk = _reopen(self.path, model, self.block_steps)
@@ -83,14 +84,23 @@ class ResultsWriter:
 
     def _open_datasets(self):
         """Handles of the time series, the checkpoint slots and their marker."""
-        self.series, self.slots = {}, ({}, {})
+        self.series = {}
         self.file.visititems(lambda name, obj: self.series.__setitem__(name, obj)
                              if isinstance(obj, h5py.Dataset) and obj.maxshape[:1] == (None,)
                              else None)
-        for slot, handles in zip(SLOTS, self.slots):
-            self.file[slot].visititems(lambda name, obj, handles=handles: handles.__setitem__(
-                name, obj) if isinstance(obj, h5py.Dataset) else None)
+        self.slots = [self.file[slot] for slot in SLOTS]
         self.valid, self.times = self.file["checkpoint/valid"], self.file["checkpoint/time"]
+
+    def _allocate(self, record, state):
+        """Buffers shaped by the first step: for `block_steps` steps (fewer if they would take
+        more than BUFFER_BYTES), and two records of the solver state."""
+        values = {key: np.asarray(value) for key, value in record.items()}
+        size = sum(value.nbytes for value in values.values())
+        self.capacity = max(1, min(self.block_steps, BUFFER_BYTES // max(1, size)))
+        self.rows = {key: np.empty((self.capacity,) + value.shape, value.dtype)
+                     for key, value in values.items()}
+        dtype = self.slots[0].dtype if self.file else state_type(state)
+        self.records = (np.zeros((), dtype), np.zeros((), dtype))
 
     def checkpoint(self):
         """The solver state of the valid checkpoint and the time of its step."""
@@ -99,19 +109,25 @@ class ResultsWriter:
 
     def append(self, record, state):
         """Add one step: {dataset path: value of that step, "time": t}, and the solver state
-        {name: array} at that step (the same names and shapes every step)."""
+        {name: array} at that step (the same names and shapes every step). Both are copied:
+        the caller may reuse its arrays."""
         now = monotonic()
-        if self.last_write is None:  # the first step starts the clock
-            self.last_write = now
+        if self.rows is None:
+            self._allocate(record, state)
+            self.last_write = self.last_write or now  # the first step starts the clock
         if self.file is None:
             self.arrivals.append(now)
-        step = {key: np.array(value) for key, value in record.items()}  # copies: the caller
-        state = {key: np.array(value) for key, value in state.items()}  # may reuse its arrays
-        self.pending.append(step)  # (an interruption here: the previous state is checkpointed)
-        self.state = (self.count + len(self.pending), float(step["time"]), state)
-        self.pending_bytes += sum(value.nbytes for value in step.values())
-        if (self.count + len(self.pending)) % self.chunk == 0 or \
-                self.pending_bytes >= BUFFER_BYTES or now - self.last_write >= self.flush_seconds:
+        if len(record) != len(self.rows):
+            raise ValueError(f"results: the step holds {sorted(record)}, the first step "
+                             f"{sorted(self.rows)}")
+        for key, value in record.items():
+            self.rows[key][self.held] = value
+        spare = self.records[self.state is not None and self.state[2] is self.records[0]]
+        fill(spare, state)
+        self.held += 1  # an interruption up to here leaves the previous step whole
+        self.state = (self.count + self.held, float(record["time"]), spare)
+        if self.held == self.capacity or (self.count + self.held) % self.chunk == 0 or \
+                now - self.last_write >= self.flush_seconds:
             self._write()
 
     def _chunk_steps(self):
@@ -123,58 +139,57 @@ class ResultsWriter:
         return max(1, round(min(self.block_steps, per_flush)))
 
     def _create(self):
-        """The file with the pending steps, every dataset created; then opened in SWMR mode."""
+        """The file with the steps held, every dataset created; then opened in SWMR mode."""
         self.chunk = self._chunk_steps()
 
         def build(f):
             self._skeleton(f)
-            for key in self.pending[0]:
-                _create_series(f, key, np.stack([step[key] for step in self.pending]),
-                               self.chunk)
-            _create_checkpoint(f, *self.state)
+            for key, rows in self.rows.items():
+                _create_series(f, key, rows[:self.held], self.chunk)
+            create_checkpoint(f, *self.state)
 
         _publish(self.path, build)
         self.file, self.slot = _open_swmr(self.path), 1
         self._open_datasets()
 
     def _write(self):
-        """Write the pending steps, every dataset and `/time` last, then the checkpoint. Until
-        its last line it may be repeated (after an interruption) with the same effect."""
+        """Write the steps held: the time series and the checkpoint's state, a flush, then
+        `/time` and the checkpoint's marker, a flush. Until its last line it may be repeated
+        (after an interruption) with the same effect."""
         start = self.count
-        stop = start + len(self.pending)
+        stop = start + self.held
         if self.file is None:
             self._create()
         else:
-            for key in sorted(self.pending[0], key=lambda k: k == "time"):
-                ds = self.series[key]
-                ds.resize(stop, axis=0)
-                ds[start:stop] = np.stack([step[key] for step in self.pending])
+            steps, time, record = self.state
+            for key in self.rows:
+                if key != "time":
+                    self._extend(key, start, stop)
+            self.slots[self.slot][()] = record
+            self.times[self.slot] = time
+            self.file.flush()  # the data and the state, before /time and the marker claim them
+            self._extend("time", start, stop)
+            self.valid[self.slot] = steps
             self.file.flush()
-            self._write_checkpoint(*self.state)
-        self.count, self.pending, self.pending_bytes = stop, [], 0
+            self.slot = 1 - self.slot
+        self.count, self.held = stop, 0
         self.last_write = monotonic()
 
-    def _write_checkpoint(self, steps, time, state):
-        """The state into the older slot: invalidated, written, validated, each flushed."""
-        self.valid[self.slot] = 0
-        self.file.flush()
-        for key, value in state.items():
-            ds = self.slots[self.slot][key]
-            if np.result_type(value, ds.dtype) != ds.dtype:
-                raise ValueError(f"checkpoint {key}: {value.dtype} does not fit the {ds.dtype} "
-                                 "of the first step")
-            ds[()] = value
-        self.times[self.slot] = time
-        self.file.flush()
-        self.valid[self.slot] = steps
-        self.file.flush()
-        self.slot = 1 - self.slot
+    def _extend(self, key, start, stop):
+        """The steps held of one time series, by HDF5's own calls (h5py's slicing costs more
+        than the write)."""
+        rows = self.rows[key][:stop - start]
+        ds = self.series[key].id
+        ds.set_extent((stop,) + rows.shape[1:])
+        space = ds.get_space()
+        space.select_hyperslab((start,) + (0,) * (rows.ndim - 1), rows.shape)
+        ds.write(h5py.h5s.create_simple(rows.shape), space, rows)
 
     def close(self, status, message, **attrs):
-        """Write the pending steps; final status and message, and any run statistics as
-        further root attributes."""
+        """Write the steps held; final status and message, and any run statistics as further
+        root attributes."""
         final = {"status": status, "message": message, **attrs}
-        if self.pending:
+        if self.held:
             self._write()
         if self.file is None:  # no step: the skeleton with the final attributes
             self.attrs.update(final)
@@ -198,30 +213,6 @@ def open_results(path):
         return h5py.File(path, "r", swmr=True)
 
 
-def read_checkpoint(file):
-    """The valid solver checkpoint of an open results file: (state, time, steps), `steps` the
-    number of time-series steps it follows; None if there is none. Files of earlier versions
-    hold one state per step: the last complete step's is taken."""
-    if "checkpoint" not in file or "time" not in file:
-        return None
-    group, state = file["checkpoint"], {}
-    if "valid" in group:
-        valid = group["valid"][()]
-        slot = int(np.argmax(valid))
-        steps, row = int(valid[slot]), ()
-        time = float(group["time"][slot])
-        group = group[f"slot{slot}"]
-    else:  # one state per step
-        steps = len(file["time"])
-        row = steps - 1
-        time = float(file["time"][row]) if steps else 0.0
-    if steps == 0:
-        return None
-    group.visititems(lambda name, obj: state.__setitem__(name, obj[row])
-                     if isinstance(obj, h5py.Dataset) else None)
-    return state, time, steps
-
-
 def _create_series(f, name, steps, chunk):
     """A time series (resizable along time) holding `steps`, (n, ...): `chunk` steps a chunk
     (fewer for large steps), compressed and checksummed."""
@@ -229,15 +220,6 @@ def _create_series(f, name, steps, chunk):
     chunk = max(1, min(chunk, CHUNK_BYTES // max(1, steps[0].nbytes)))
     f.create_dataset(name, data=steps, maxshape=(None,) + shape, chunks=(chunk,) + shape,
                      **FILTERS)
-
-
-def _create_checkpoint(f, steps, time, state):
-    """Both checkpoint slots, fixed-shape datasets holding `state`, slot 0 valid for `steps`."""
-    for slot in SLOTS:
-        for key, value in state.items():
-            f[f"{slot}/{key}"] = np.asarray(value)
-    f["checkpoint/valid"] = np.array([steps, 0], dtype=np.int64)
-    f["checkpoint/time"] = np.array([time, 0.0])
 
 
 def _publish(path, build, copy=False):
@@ -297,7 +279,7 @@ def _reopen(path, model, block_steps):
             f[name] = value
         for name, value in series.items():
             _create_series(f, name, value, chunk)
-        _create_checkpoint(f, steps, time, state)
+        create_checkpoint(f, steps, time, fill(np.zeros((), state_type(state)), state))
 
     _publish(path, build)
     return _open_swmr(path), steps, chunk
