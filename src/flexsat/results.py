@@ -1,22 +1,33 @@
 """Results file, HDF5 format version 1 (docs/results.md): writer and reader.
 
-The writer appends each output step to resizable datasets and flushes the file, so that every
-complete step can be read while the run goes on. ``/`` carries ``status`` = running, complete or
-failed and a ``message``. Additions to the v1 layout: ``/beams/NAME/strain`` (ne, 6) holds the
-material strains (Γ − Γ0, K − K0) and ``/beams/NAME/stress`` (ne, 6) the material resultants
-(N, M) of the beam's elements, ``/analysis`` attribute = "static" | "dynamic", and at the end
-``/repositionings``, the number of re-centrings of the floating frame.
+The writer holds the output steps in memory and writes them in blocks: every dataset's steps
+of the block (compressed, checksummed, chunked along time) and a flush, then `/time` and a
+flush, so every step that `/time` claims can be read while the run goes on. ``/`` carries
+``status`` = running, complete or failed and a ``message``. Additions to the v1 layout:
+``/beams/NAME/strain`` (ne, 6) holds the material strains (Γ − Γ0, K − K0) and
+``/beams/NAME/stress`` (ne, 6) the material resultants (N, M) of the beam's elements,
+``/analysis`` attribute = "static" | "dynamic", at the end ``/repositionings``, the number of
+re-centrings of the floating frame, and ``/checkpoint``, the solver state to resume from
+(:mod:`flexsat.checkpoint`).
 """
 
 import os
+import shutil
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from time import monotonic
 
 import h5py
 import numpy as np
 
+from .checkpoint import SLOTS, create_checkpoint, fill, read_checkpoint, state_type
+
 FORMAT = "flexsat-results"
 FORMAT_VERSION = 1
+# gzip rather than lzf: every HDF5 reader has it; the byte shuffle makes floats compress
+FILTERS = {"compression": "gzip", "compression_opts": 1, "shuffle": True, "fletcher32": True}
+CHUNK_BYTES = 2**19  # a chunk at most this large (HDF5 caches chunks up to 1 MiB per dataset)
+BUFFER_BYTES = 2**26  # steps held in memory at most this large: their block is written sooner
 
 
 def software_version():
@@ -27,81 +38,166 @@ def software_version():
 
 
 class ResultsWriter:
-    """Append-only, crash-consistent writer; one :meth:`append` per output step.
+    """Buffered, crash-consistent writer; one :meth:`append` per output step.
 
-    The file is written in HDF5's single-writer/multiple-reader (SWMR) mode once the first step
-    has created every dataset: each step is appended to every dataset, `/time` last, and flushed,
-    so a reader (or a file left by a killed run) sees every step that `/time` claims. Each step
-    also appends the full solver state under `/checkpoint`, from which `--resume` continues.
-    Root attributes (status, message) are written when the file is not in SWMR mode: at the
-    start and after the run, so a killed run leaves status "running"."""
+    The steps are held in memory and written in blocks (``model.output``): when the steps held
+    reach ``block_steps`` or ``flush_seconds`` of wall time have passed since the last write,
+    and at :meth:`close`. The first block sets the chunk length along time: the block, or the
+    steps the run makes in ``flush_seconds`` if fewer; later blocks end at multiples of it, so
+    that a chunk is seldom written twice (in SWMR mode, file space freed by a rewrite is never
+    reused). A block writes its time series and the solver state of its last step, into the
+    older of two checkpoint slots, and flushes; then `/time` and the slot's marker, and flushes
+    again. So a kill at any moment leaves `/time` claiming only steps whose data is there and
+    a valid checkpoint (:func:`read_checkpoint`). The file only changes in HDF5's
+    single-writer/multiple-reader (SWMR) mode or as a complete file moved into place, so it
+    always opens for reading (``open_results``)."""
 
     def __init__(self, path, model, mesh, resume=False):
-        self.path = path
-        self.datasets = {}  # open handles of the time series, by path
+        self.path = Path(path)
+        self.block_steps = model.output.block_steps
+        self.flush_seconds = model.output.flush_seconds
+        self.rows, self.held = None, 0  # {dataset path: buffer of steps}, the steps held
+        self.records = None  # two solver states (compound records), the latest and a spare
+        self.state = None  # (steps, time, record) of the last appended step
+        self.arrivals = []  # wall times of the steps appended before the first write
         if resume:
-            self.file = _reopen(path, model)
-            self.count = len(self.file["time"])
-            self.file.attrs["status"] = "running"
-            self.file.attrs["message"] = ""
-            self.file.flush()
-            self.file.swmr_mode = True
+            self.file, self.count, self.chunk = _reopen(self.path, model, self.block_steps)
+            self._open_datasets()
+            self.slot = int(np.argmin(self.valid[()]))
+            self.last_write = monotonic()
             return
-        self.file = h5py.File(path, "w", libver="latest")
-        attrs = self.file.attrs
-        attrs["format"] = FORMAT
-        attrs["format_version"] = FORMAT_VERSION
-        attrs["model"] = model.source or ""
-        attrs["software_version"] = software_version()
-        attrs["status"] = "running"
-        attrs["message"] = ""
-        attrs["quaternion_order"] = "xyzw"
-        attrs["analysis"] = model.analysis.type
-        for name, nodes in mesh.beams.items():
-            self.file[f"beams/{name}/reference"] = mesh.X[nodes.slot_t]
-        self.count = 0
-        self.file.flush()
+        self.file, self.count, self.chunk, self.slot = None, 0, self.block_steps, 0
+        self.last_write = None
+        self.attrs = {"format": FORMAT, "format_version": FORMAT_VERSION,
+                      "model": model.source or "", "software_version": software_version(),
+                      "status": "running", "message": "", "quaternion_order": "xyzw",
+                      "analysis": model.analysis.type}
+        self.static = {f"beams/{name}/reference": mesh.X[nodes.slot_t]
+                       for name, nodes in mesh.beams.items()}
+        _publish(self.path, self._skeleton)
+
+    def _skeleton(self, f):
+        """The root attributes and the datasets without a time axis."""
+        f.attrs.update(self.attrs)
+        for key, value in self.static.items():
+            f[key] = value
+
+    def _open_datasets(self):
+        """Handles of the time series, the checkpoint slots and their marker."""
+        self.series = {}
+        self.file.visititems(lambda name, obj: self.series.__setitem__(name, obj)
+                             if isinstance(obj, h5py.Dataset) and obj.maxshape[:1] == (None,)
+                             else None)
+        self.slots = [self.file[slot] for slot in SLOTS]
+        self.valid, self.times = self.file["checkpoint/valid"], self.file["checkpoint/time"]
+
+    def _allocate(self, record, state):
+        """Buffers shaped by the first step: for `block_steps` steps (fewer if they would take
+        more than BUFFER_BYTES), and two records of the solver state."""
+        values = {key: np.asarray(value) for key, value in record.items()}
+        size = sum(value.nbytes for value in values.values())
+        self.capacity = max(1, min(self.block_steps, BUFFER_BYTES // max(1, size)))
+        self.rows = {key: np.empty((self.capacity,) + value.shape, value.dtype)
+                     for key, value in values.items()}
+        dtype = self.slots[0].dtype if self.file else state_type(state)
+        self.records = (np.zeros((), dtype), np.zeros((), dtype))
 
     def checkpoint(self):
-        """The solver state saved with the last complete step."""
-        group = self.file["checkpoint"]
-        state = {}
-        group.visititems(lambda name, obj: state.__setitem__(name, obj[self.count - 1])
-                         if isinstance(obj, h5py.Dataset) else None)
-        return state, float(self.file["time"][self.count - 1])
+        """The solver state of the valid checkpoint and the time of its step."""
+        state, time, _ = read_checkpoint(self.file)
+        return state, time
 
-    def append(self, record, state=None):
-        """Add one step: {dataset path: value of that step}, and the solver state."""
-        items = dict(record)
-        items.update({f"checkpoint/{k}": v for k, v in (state or {}).items()})
-        time = items.pop("time")
-        for key, value in list(items.items()) + [("time", time)]:
-            value = np.asarray(value)
-            ds = self.datasets.get(key)
-            if ds is None:
-                if key in self.file:
-                    ds = self.file[key]
-                else:
-                    chunk = (max(1, min(64, 2**16 // max(1, value.size))),) + value.shape
-                    ds = self.file.create_dataset(key, shape=(0,) + value.shape,
-                                                  dtype=value.dtype, chunks=chunk,
-                                                  maxshape=(None,) + value.shape)
-                self.datasets[key] = ds
-            ds.resize(self.count + 1, axis=0)
-            ds[self.count] = value
-        self.count += 1
-        self.file.flush()
-        if not self.file.swmr_mode:
-            self.file.swmr_mode = True
+    def append(self, record, state):
+        """Add one step: {dataset path: value of that step, "time": t}, and the solver state
+        {name: array} at that step (the same names and shapes every step). Both are copied:
+        the caller may reuse its arrays."""
+        now = monotonic()
+        if self.rows is None:
+            self._allocate(record, state)
+            self.last_write = self.last_write or now  # the first step starts the clock
+        if self.file is None:
+            self.arrivals.append(now)
+        if len(record) != len(self.rows):
+            raise ValueError(f"results: the step holds {sorted(record)}, the first step "
+                             f"{sorted(self.rows)}")
+        for key, value in record.items():
+            self.rows[key][self.held] = value
+        spare = self.records[self.state is not None and self.state[2] is self.records[0]]
+        fill(spare, state)
+        self.held += 1  # an interruption up to here leaves the previous step whole
+        self.state = (self.count + self.held, float(record["time"]), spare)
+        if self.held == self.capacity or (self.count + self.held) % self.chunk == 0 or \
+                now - self.last_write >= self.flush_seconds:
+            self._write()
+
+    def _chunk_steps(self):
+        """Steps per chunk: `block_steps`, or the steps made in `flush_seconds` at the median
+        pace of the steps so far (robust to a slow first step) if fewer; at least one."""
+        gaps = np.diff(self.arrivals)
+        gap = np.median(gaps) if len(gaps) else np.inf
+        per_flush = self.flush_seconds / gap if gap > 0 else np.inf
+        return max(1, round(min(self.block_steps, per_flush)))
+
+    def _create(self):
+        """The file with the steps held, every dataset created; then opened in SWMR mode."""
+        self.chunk = self._chunk_steps()
+
+        def build(f):
+            self._skeleton(f)
+            for key, rows in self.rows.items():
+                _create_series(f, key, rows[:self.held], self.chunk)
+            create_checkpoint(f, *self.state)
+
+        _publish(self.path, build)
+        self.file, self.slot = _open_swmr(self.path), 1
+        self._open_datasets()
+
+    def _write(self):
+        """Write the steps held: the time series and the checkpoint's state, a flush, then
+        `/time` and the checkpoint's marker, a flush. Until its last line it may be repeated
+        (after an interruption) with the same effect."""
+        start = self.count
+        stop = start + self.held
+        if self.file is None:
+            self._create()
+        else:
+            steps, time, record = self.state
+            for key in self.rows:
+                if key != "time":
+                    self._extend(key, start, stop)
+            self.slots[self.slot][()] = record
+            self.times[self.slot] = time
+            self.file.flush()  # the data and the state, before /time and the marker claim them
+            self._extend("time", start, stop)
+            self.valid[self.slot] = steps
+            self.file.flush()
+            self.slot = 1 - self.slot
+        self.count, self.held = stop, 0
+        self.last_write = monotonic()
+
+    def _extend(self, key, start, stop):
+        """The steps held of one time series, by HDF5's own calls (h5py's slicing costs more
+        than the write)."""
+        rows = self.rows[key][:stop - start]
+        ds = self.series[key].id
+        ds.set_extent((stop,) + rows.shape[1:])
+        space = ds.get_space()
+        space.select_hyperslab((start,) + (0,) * (rows.ndim - 1), rows.shape)
+        ds.write(h5py.h5s.create_simple(rows.shape), space, rows)
 
     def close(self, status, message, **attrs):
-        """Final status and message, and any run statistics as further root attributes."""
+        """Write the steps held; final status and message, and any run statistics as further
+        root attributes."""
+        final = {"status": status, "message": message, **attrs}
+        if self.held:
+            self._write()
+        if self.file is None:  # no step: the skeleton with the final attributes
+            self.attrs.update(final)
+            _publish(self.path, self._skeleton)
+            return
         self.file.close()
-        with h5py.File(self.path, "r+") as f:
-            f.attrs["status"] = status
-            f.attrs["message"] = message
-            for key, value in attrs.items():
-                f.attrs[key] = value
+        # into a copy: attributes written in SWMR mode may be unreadable after a kill
+        _publish(self.path, lambda f: f.attrs.update(final), copy=True)
 
 
 class ResumeError(ValueError):
@@ -109,18 +205,47 @@ class ResumeError(ValueError):
 
 
 def open_results(path):
-    """Open a results file for reading, also one left by a killed run (still flagged as open
-    for SWMR writing, which only a SWMR reader accepts)."""
+    """Open a results file for reading, also one being written or left by a killed run (still
+    flagged as open for SWMR writing, which only a SWMR reader accepts)."""
     try:
         return h5py.File(path, "r")
     except OSError:
         return h5py.File(path, "r", swmr=True)
 
 
-def _reopen(path, model):
-    """Rewrite the results file with its complete steps only (a killed run's file stays
-    flagged as open for writing; its readable part is copied), and open it for appending."""
-    path = Path(path)
+def _create_series(f, name, steps, chunk):
+    """A time series (resizable along time) holding `steps`, (n, ...): `chunk` steps a chunk
+    (fewer for large steps), compressed and checksummed."""
+    shape = steps.shape[1:]
+    chunk = max(1, min(chunk, CHUNK_BYTES // max(1, steps[0].nbytes)))
+    f.create_dataset(name, data=steps, maxshape=(None,) + shape, chunks=(chunk,) + shape,
+                     **FILTERS)
+
+
+def _publish(path, build, copy=False):
+    """Write a complete file by `build(file)` under a temporary name, a new file or (`copy`) a
+    copy of `path`, and move it over `path`: a kill leaves the old file or the new one, never
+    one flagged as open for writing outside SWMR mode (which no reader opens)."""
+    tmp = path.with_name(path.name + ".tmp")
+    if copy:
+        shutil.copyfile(path, tmp)
+    with h5py.File(tmp, "r+" if copy else "w", libver="latest") as f:
+        build(f)
+    os.replace(tmp, path)
+
+
+def _open_swmr(path):
+    """Open a closed results file for appending, in SWMR mode from its first byte written."""
+    fapl = h5py.h5p.create(h5py.h5p.FILE_ACCESS)
+    fapl.set_libver_bounds(h5py.h5f.LIBVER_LATEST, h5py.h5f.LIBVER_LATEST)
+    flags = h5py.h5f.ACC_RDWR | h5py.h5f.ACC_SWMR_WRITE
+    return h5py.File(h5py.h5f.open(os.fsencode(path), flags, fapl))
+
+
+def _reopen(path, model, block_steps):
+    """Rewrite the results file with its steps up to the valid checkpoint (a killed run's file
+    stays flagged as open for writing; its readable part is copied) and open it for appending.
+    Returns the file, its number of steps and its chunk length along time."""
     try:
         src = open_results(path)
     except OSError as exc:
@@ -130,26 +255,34 @@ def _reopen(path, model):
             raise ResumeError("not a flexsat results file")
         if src.attrs.get("model") != (model.source or ""):
             raise ResumeError("the results file was made by a different model text")
-        if "checkpoint" not in src or "time" not in src or len(src["time"]) == 0:
+        found = read_checkpoint(src)
+        if found is None:
             raise ResumeError("the results file holds no complete step to resume from")
-        n = len(src["time"])
-        tmp = path.with_name(path.name + ".resume")
-        with h5py.File(tmp, "w", libver="latest") as dst:
-            dst.attrs.update(dict(src.attrs))
+        state, time, steps = found
+        attrs = dict(src.attrs) | {"status": "running", "message": ""}
+        # the chunk length the run chose; an earlier layout's file: the block
+        chunk = src["time"].chunks[0] if "valid" in src["checkpoint"] else block_steps
+        series, static = {}, {}
 
-            def copy(name, obj):
-                if not isinstance(obj, h5py.Dataset):
-                    return
-                if obj.maxshape[0] is None:  # a time series: its complete steps
-                    data = obj[:n]
-                    dst.create_dataset(name, data=data, maxshape=(None,) + data.shape[1:],
-                                       chunks=obj.chunks)
+        def keep(name, obj):
+            if isinstance(obj, h5py.Dataset) and not name.startswith("checkpoint/"):
+                if obj.maxshape[:1] == (None,):  # a time series
+                    series[name] = obj[:steps]
                 else:
-                    dst.create_dataset(name, data=obj[()])
+                    static[name] = obj[()]
 
-            src.visititems(copy)
-    os.replace(tmp, path)
-    return h5py.File(path, "r+", libver="latest")
+        src.visititems(keep)
+
+    def build(f):
+        f.attrs.update(attrs)
+        for name, value in static.items():
+            f[name] = value
+        for name, value in series.items():
+            _create_series(f, name, value, chunk)
+        create_checkpoint(f, steps, time, fill(np.zeros((), state_type(state)), state))
+
+    _publish(path, build)
+    return _open_swmr(path), steps, chunk
 
 
 def _rotation_stack(q):
@@ -210,7 +343,12 @@ class Results:
     def __init__(self, path):
         self.file = open_results(path)
         if self.file.attrs.get("format") != FORMAT:
+            self.file.close()
             raise ValueError(f"{path}: not a flexsat results file")
+        if "time" not in self.file:
+            self.file.close()
+            raise KeyError(f"{path}: the file holds no written step (the run stopped before "
+                           "its first output step)")
         self.attrs = dict(self.file.attrs)
         self.time = self.file["time"][()]
 

@@ -53,8 +53,7 @@ class Simulation:
         if output is not None:
             self.writer = ResultsWriter(output, self.model, self.mesh)
         self.k = 0
-        result = self._guard(self.solver.start)
-        self._output(result)
+        self._guard(lambda: self._output(self.solver.start()))
 
     @property
     def time(self):
@@ -71,8 +70,11 @@ class Simulation:
 
     def step(self):
         """Advance one grid step (with cut-back inside); returns its NewtonResult."""
+        return self._guard(self._advance)
+
+    def _advance(self):
         t0, t1 = self.grid[self.k], self.grid[self.k + 1]
-        result = self._guard(interval, self.state, t0, t1, self.solver.advance)
+        result = interval(self.state, t0, t1, self.solver.advance)
         self.k += 1
         self._output(result)
         return result
@@ -89,10 +91,11 @@ class Simulation:
             self.writer.close(status, message, repositionings=self.state.repositionings)
             self.writer = None
 
-    def _guard(self, action, *args):
-        """Run a solver action; on failure leave status "failed" in the results."""
+    def _guard(self, action):
+        """Run a step (solver, output, hooks); on failure or interruption leave status "failed"
+        in the results, with every step written before."""
         try:
-            return action(*args)
+            return action()
         except SolverError as exc:
             if exc.time is None:
                 exc.time = self.time

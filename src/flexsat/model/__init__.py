@@ -9,7 +9,7 @@ file, the key and what is wrong.
 from ..errors import ModelError
 from .reader import load_model, loads_model
 from .schema import MAX_MAGNITUDE, SCHEMA, TOP_LEVEL, Key
-from .types import Analysis, Beam, History, Joint, Load, Mass, Model
+from .types import Analysis, Beam, History, Joint, Load, Mass, Model, Output
 
 __all__ = ["MAX_MAGNITUDE", "SCHEMA", "TOP_LEVEL", "Analysis", "Beam", "History", "Joint", "Key",
-           "Load", "Mass", "Model", "ModelError", "load_model", "loads_model"]
+           "Load", "Mass", "Model", "ModelError", "Output", "load_model", "loads_model"]

@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import ModelError
 from ..section import SHAPES, Geometry, Section, poisson
 from .schema import _M, _S, MAX_LIST, MAX_MAGNITUDE, SCHEMA, TOP_LEVEL
-from .types import Analysis, Beam, History, Joint, Load, Mass, Model
+from .types import Analysis, Beam, History, Joint, Load, Mass, Model, Output
 
 def load_model(path):
     """Read, validate and return the model in a TOML file."""
@@ -71,9 +71,11 @@ def _build(data):
     orbit = _table(data, "orbit", "orbit") if "orbit" in data else None
     analysis = Analysis(**_table(data, "analysis", "analysis"),
                         given=frozenset(data["analysis"]))
+    output = Output(**_table(data, "output", "output")) if "output" in data else Output()
     return Model(name=meta["name"], description=meta["description"], sections=sections,
                  points=points, beams=beams, joints=joints, masses=masses, loads=loads,
-                 histories=histories, initial=initial, orbit=orbit, analysis=analysis)
+                 histories=histories, initial=initial, orbit=orbit, analysis=analysis,
+                 output=output)
 
 
 def _names(keys):

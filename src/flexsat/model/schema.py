@@ -183,6 +183,14 @@ SCHEMA = {
         "output_every": Key("int", "Write every n-th step (the last is always written).",
                             default=1, positive=True),
     },
+    "output": {
+        "block_steps": Key("int", "Output steps held in memory at most, then written to the "
+                           "results file together (compressed), with the solver checkpoint of "
+                           "the last of them.", default=256, positive=True),
+        "flush_seconds": Key("float", "Wall time after the last write at which the steps held "
+                             "are written anyway (0: every step); a killed run loses at most "
+                             "the steps of this long.", default=1.0, nonnegative=True),
+    },
 }
 TOP_LEVEL = {"model", "sections", "points", "beams", "joints", "masses", "loads", "histories",
-             "initial", "orbit", "analysis"}
+             "initial", "orbit", "analysis", "output"}

@@ -77,6 +77,14 @@ class Analysis:
 
 
 @dataclass
+class Output:
+    """When the results writer writes the steps it holds in memory (the `[output]` table)."""
+
+    block_steps: int = 256
+    flush_seconds: float = 1.0
+
+
+@dataclass
 class Model:
     """A complete problem. Build it in Python or read it with :func:`load_model`; call
     :meth:`check` (done by the reader) before using it."""
@@ -93,6 +101,7 @@ class Model:
     histories: dict = field(default_factory=dict)
     initial: dict | None = None
     orbit: dict | None = None
+    output: Output = field(default_factory=Output)
     source: str | None = None  # the model file's text, stored in results
     file: str | None = None
 
