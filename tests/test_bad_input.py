@@ -1,5 +1,5 @@
-"""Malformed model files (MODEL_FORMAT.md §1, §2): every one is refused with exit code 2 and
-exactly one line ``error: FILE: KEY: message``, never a traceback.
+"""Malformed model files (docs/model-format.md, docs/cli.md): every one is refused with exit
+code 2 and exactly one line ``error: FILE: KEY: message``, never a traceback.
 
 Each case is a small change to BASE, a valid clamped cantilever. Most cases call
 ``flexsat.cli.main`` in-process (fast); a few run ``python -m flexsat`` in a subprocess to prove

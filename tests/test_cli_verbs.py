@@ -1,4 +1,4 @@
-"""The user-surface verbs (MODEL_FORMAT.md §2, docs/cli.md): info, examples, export, animate.
+"""The user-surface verbs (docs/cli.md): info, examples, export, animate.
 
 Each verb works on a static and a dynamic results file, and bad input is one line on stderr
 with exit code 2."""

@@ -1,4 +1,4 @@
-"""Dynamics: Newmark on SO(3) (Box 2), free flight, floating frame (THEORY §8.5, §8.9–8.13)."""
+"""Dynamics: Newmark on SO(3) (theory §8.1), free flight, floating frame (theory §8.6, §10)."""
 
 import numpy as np
 import pytest
@@ -30,7 +30,7 @@ inertia = [[2.0, 0.3, 0.0], [0.3, 1.5, -0.2], [0.0, -0.2, 1.0]]
 
 def test_full_dynamic_tangent_matches_finite_differences():
     """M + S + G + L^f against differences of the dynamic residual, on a random trial state
-    with a random Newmark state at t_n (THEORY §8.5)."""
+    with a random Newmark state at t_n (theory §8.5)."""
     probe = system(DYNAMIC_FRAME + "".join(LOADS.values()))
     rng = np.random.default_rng(4)
     randomize(probe, rng)
@@ -96,7 +96,7 @@ def accelerated_beam(dt, mode):
 @pytest.mark.parametrize("mode, order", [("consistent", 2.0), ("zero", 1.0)])
 def test_order_of_accuracy(mode, order):
     """Against a fine-step reference: O(h²) with consistent initial accelerations, O(h) with
-    the seed's zero initial accelerations (THEORY §4.14, §8.12). The observable is the angular
+    the seed's zero initial accelerations (theory §8.6, §9.2). The observable is the angular
     momentum at t = 2; nodal positions carry, at these steps, the phase error of axial and shear
     modes that no step here resolves (h ω_max ≈ 35 at h = 0.1), which converges at order 2 only
     for h ω_max ≪ 1."""
@@ -140,7 +140,7 @@ tolerance = 1e-12
                                      "[-0.6, -0.8, 0.0]"])
 def test_exact_rigid_motions(initial):
     """Uniform translation and spin about the beam's own (principal) axis, no load: no strain,
-    constant velocities, Box 2 exact (THEORY §8.10)."""
+    constant velocities, the closed forms (theory (8.5)) exact."""
     times, records, sim = history(loads_model(free_beam(initial)))
     # round-off: each of the 30 solves loses ~ κ ε ≈ 1e-13 (κ ~ S h² / M ~ 1e3)
     tol = 1e-11
@@ -224,7 +224,7 @@ def test_free_free_frequencies():
 # ----------------------------------------------------------------------------- floating frame
 def test_floating_frame_reproduces_the_inertial_run():
     """Rotations, and positions relative to the centre of mass, to round-off; absolute
-    positions, once the load has ended, to 1e-9 relative (Remark 4.4, THEORY §8.13)."""
+    positions, once the load has ended, to 1e-9 relative (the seed's Remark 4.4; theory §10)."""
     t, inertial, sim = history(flying_beam(t_end=10.0, frame="inertial"))
     _, floating, _ = history(flying_beam(t_end=10.0, frame="floating"))
     mass = sim.mesh.lumped_mass() / sim.mesh.lumped_mass().sum()
@@ -246,7 +246,7 @@ def test_floating_frame_reproduces_the_inertial_run():
 
 # ----------------------------------------------------------------------------- generalized-α
 def test_generalized_alpha_with_rho_one_is_newmark():
-    """ρ∞ = 1: α_m = α_f = ½, β = ¼, γ = ½, the trapezoidal Box 2 (THEORY §9.3)."""
+    """ρ∞ = 1: α_m = α_f = ½, β = ¼, γ = ½, the trapezoidal rule (theory (8.8))."""
     _, newmark, _ = history(flying_beam(t_end=6.0))
     _, alpha, _ = history(flying_beam(t_end=6.0, integrator="generalized-alpha", rho_inf=1.0))
     x, y = series(newmark, "beams/beam/position"), series(alpha, "beams/beam/position")

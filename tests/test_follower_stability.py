@@ -1,4 +1,4 @@
-"""Beck's column: the follower-load stiffness L^f decides the flutter load (THEORY §8.9)."""
+"""Beck's column: the follower-load stiffness L^f decides the flutter load (theory §6.6)."""
 
 import numpy as np
 from scipy.linalg import eig

@@ -1,4 +1,4 @@
-"""Objectivity of the strains and equivariance of the algorithm (THEORY §8.2–8.3)."""
+"""Objectivity of the strains and equivariance of the algorithm (theory (3.5), §5.5)."""
 
 import numpy as np
 import pytest
@@ -91,7 +91,7 @@ def test_rotating_the_problem_rotates_the_solution():
 
 def loop_curvature(increments):
     """Drive the tip rotation of a one-element cantilever (L_e = 1) through `increments`, then
-    close the loop exactly; return the stiffness point's curvature K − K0 (THEORY §8.4)."""
+    close the loop exactly; return the stiffness point's curvature K − K0 (theory §17.1)."""
     from flexsat.rotations import quat_conj, quat_log
 
     from helpers import cantilever
@@ -113,7 +113,7 @@ def loop_curvature(increments):
 
 def test_r1_update_is_path_dependent():
     """The seed's incremental (R1) update: a closed loop of rotations at a node that does not
-    retrace itself leaves a curvature |K| ≈ 2.1e-2 (THEORY §8.4, an independent computation);
+    retrace itself leaves a curvature |K| ≈ 2.1e-2 (theory §17.1, an independent computation);
     retracing the same increments backwards returns exactly. This documents §9.1."""
     loop = [[0.5, 0, 0], [0, 0.5, 0], [-0.5, 0, 0], [0, -0.5, 0]]
     assert np.linalg.norm(loop_curvature(loop)) == pytest.approx(2.1e-2, rel=0.02)

@@ -1,4 +1,4 @@
-"""Multibody: hinges, closed loops, rigid hubs (THEORY §6, §7.1, §8.18)."""
+"""Multibody: hinges, closed loops, rigid hubs (theory §13; the seed's Example 5.1)."""
 
 import numpy as np
 import pytest

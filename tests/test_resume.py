@@ -1,4 +1,4 @@
-"""Crash-safe results and --resume (MODEL_FORMAT §3: readable at any moment, also after the
+"""Crash-safe results and --resume (docs/results.md: readable at any moment, also after the
 process is killed)."""
 
 import os

@@ -1,4 +1,4 @@
-"""SO(3) utilities (THEORY §1, checklist §8.1)."""
+"""SO(3) utilities (theory §2)."""
 
 import numpy as np
 import pytest
@@ -66,7 +66,7 @@ def _diff_exp(theta, dtheta, eps=1e-6):
 
 
 def test_tangent_is_the_differential_of_exp():
-    """Properties 1–2 of THEORY §1.5 by central differences."""
+    """The spatial and material differentials of exp, theory (2.7), by central differences."""
     for theta in random_vectors(30, 3.0):
         E = rot.expm(theta)
         for k in range(3):
@@ -79,7 +79,7 @@ def test_tangent_is_the_differential_of_exp():
 
 
 def _closed_forms(theta):
-    """T and T⁻¹ from their closed forms (THEORY §1.5), evaluated here independently."""
+    """T and T⁻¹ from their closed forms (theory (2.6), (2.9)), evaluated here independently."""
     t = np.linalg.norm(theta)
     h = rot.hat(theta)
     b, c = (1 - np.cos(t)) / t**2, (t - np.sin(t)) / t**3
@@ -102,7 +102,7 @@ def test_series_branches_meet_the_closed_forms():
 
 def test_orthogonality_survives_many_updates():
     q = np.array([0.0, 0.0, 0.0, 1.0])
-    for dtheta in random_vectors(1_000_000, 0.5):  # THEORY §8.1: 10⁶ updates
+    for dtheta in random_vectors(1_000_000, 0.5):  # 10⁶ updates (theory (2.15))
         q = rot.rotate_quat(dtheta, q)
     L = rot.quat_to_matrix(q)
     assert np.abs(L.T @ L - np.eye(3)).max() < 1e-14

@@ -1,5 +1,5 @@
-"""Satellite dynamics: central gravity, far field, libration, repositioning (THEORY §3–5,
-§8.14–8.17)."""
+"""Satellite dynamics: central gravity, far field, libration, repositioning (theory §10–§12,
+(18.1))."""
 
 from types import SimpleNamespace
 
@@ -54,7 +54,7 @@ def test_gravity_load_stiffness_is_symmetric_and_consistent(law):
     K_fd = fd_tangent(probe, 0.0, residual=gravity_residual, eps=1e-2)
     K = eq.operator(state, 0.0, "gravity").toarray()  # the gravity blocks alone
     assert rel_err(K, K_fd) < 1e-6
-    assert np.abs(K - K.T).max() <= 1e-14 * np.abs(K).max()  # THEORY §4.6: the seed's error
+    assert np.abs(K - K.T).max() <= 1e-14 * np.abs(K).max()  # theory (11.6): the seed's error
 
 
 def tidal(law, x, Z=np.array([R1, 0.0, 0.0])):
@@ -146,7 +146,7 @@ def test_libration_follows_the_rigid_rod_equation():
 
 def test_trapezoidal_rule_loses_the_stiff_satellite():
     """Newmark's trapezoidal rule (β = ¼, γ = ½) keeps λ(t) to 0.06° for an orbit, then the
-    unresolved axial mode (h ω ≈ 2000) grows until Newton fails (near 8500 s; THEORY §9.2);
+    unresolved axial mode (h ω ≈ 2000) grows until Newton fails (near 8500 s; theory §17.2);
     generalized-α (ρ∞ = 0.9) damps it (previous test)."""
     angles, times = [], []
 
@@ -165,7 +165,7 @@ def test_trapezoidal_rule_loses_the_stiff_satellite():
 
 
 def test_zero_initial_accelerations_are_less_accurate():
-    """THEORY §4.14: the seed's zero initial accelerations are inconsistent with the gravity
+    """theory §9.2: the seed's zero initial accelerations are inconsistent with the gravity
     gradient and cost accuracy."""
     errors = {}
     for mode in ("consistent", "zero"):
@@ -233,7 +233,7 @@ def offset_run(model, reposition_first, offset=np.array([3.0, -2.0, 1.0])):
 def test_repositioning_with_gravity_differs_by_order_h_squared():
     """With gravity, re-centring the frame changes the continued solution by O(h²|r|) (the far
     and near fields are integrated by different schemes about another origin), not by O(ε³)
-    (THEORY §5; the issue's 'agree to O(ε³)' corrected)."""
+    (theory §12; the issue's 'agree to O(ε³)' corrected)."""
     differences = []
     for dt in (20.0, 10.0, 5.0):
         model = satellite(integrator="generalized-alpha", t_end=1000.0, dt=dt)

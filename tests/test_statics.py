@@ -1,4 +1,4 @@
-"""Static verification against closed-form and published solutions (THEORY §8.6–8.8)."""
+"""Static verification against closed-form and published solutions (theory §5, §14)."""
 
 import numpy as np
 import pytest
@@ -82,7 +82,7 @@ def test_no_shear_locking():
 
 def test_newton_converges_quadratically():
     """Near the solution one Newton step takes a residual of size s to one of size s²
-    (THEORY §8.6): perturb the converged 45° bend by s times a fixed random direction."""
+    (theory §14.3): perturb the converged 45° bend by s times a fixed random direction."""
     sim = Simulation(load_model(EXAMPLES / "bend45.toml")).run()
     eq, state = sim.equations, sim.state
     solution = state.configuration()

@@ -1,4 +1,4 @@
-"""Every tangent equals central differences of its residual (THEORY §8.5).
+"""Every tangent equals central differences of its residual (theory §6, §8.5, §11.3).
 
 Perturbations are additive on translations and multiplicative on rotations,
 exp[ε ê_k] Λ at the nodes and at every quadrature point, with the incremental curvature update
