@@ -155,17 +155,9 @@ def tangent(theta):
 @njit(cache=True)
 def tangent_inv(theta):
     """T⁻¹(θ) = 1 − ½ θ^ + d θ^² (theory (2.9); the seed's Appendix calls it T)."""
-    t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
-    if t < _SERIES_T:
-        t2 = t * t
-        d = 1.0 / 12.0 + t2 * (
-            1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 / 47900160.0))
-        )
-    else:
-        cbar = 0.5 * t / np.tan(0.5 * t)
-        d = (1.0 - cbar) / (t * t)
-    h = hat(theta)
-    return np.eye(3) - 0.5 * h + d * (h @ h)
+    out = np.empty((3, 3))
+    tangent_inv_into(theta, out)
+    return out
 
 
 @njit(cache=True)
@@ -256,7 +248,8 @@ def matmul3(A, B, out):
 
 @njit(cache=True)
 def tangent_inv_into(theta, out):
-    """out ← T⁻¹(θ) = 1 − ½ θ^ + d θ^², as tangent_inv, without allocating."""
+    """out ← T⁻¹(θ) = 1 − ½ θ^ + d θ^², with θ^² = θ ⊗ θ − |θ|² 1 and the series of d
+    below |θ| = 0.1 (theory (2.9), (2.11)), without allocating."""
     t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
     if t < _SERIES_T:
         t2 = t * t
