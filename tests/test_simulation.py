@@ -3,6 +3,7 @@ step, the named operators of the equations, and the State as the checkpoint."""
 
 import h5py
 import numpy as np
+import pytest
 
 from flexsat import Results, Simulation, simulate
 from flexsat.state import State
@@ -22,6 +23,8 @@ def test_stepping_by_hand_equals_simulate(tmp_path):
         steps += 1
     sim.close()
     assert steps == 10
+    with pytest.raises(RuntimeError, match="no step left"):
+        sim.step()
     with h5py.File(tmp_path / "a.h5", "r") as a, h5py.File(tmp_path / "b.h5", "r") as b:
         assert b.attrs["status"] == "complete"
         for key in ("time", "beams/beam/position", "beams/beam/rotation", "momentum/angular"):

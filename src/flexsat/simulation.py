@@ -70,6 +70,8 @@ class Simulation:
 
     def step(self):
         """Advance one grid step (with cut-back inside); returns its NewtonResult."""
+        if self.done:
+            raise RuntimeError(f"the run is at its end (t_end = {self.t_end:g}): no step left")
         return self._guard(self._advance)
 
     def _advance(self):
