@@ -8,7 +8,6 @@ Newton iteration adds every term's residual and tangent values; the tangent is t
 """
 
 import numpy as np
-import scipy.sparse as sp
 
 from .elements.rod2 import update_configuration
 from .linear import LinearSolver, SingularTangent  # noqa: F401  (raised by solve)
@@ -27,20 +26,16 @@ class Assembler:
         index[self.free] = np.arange(nf)
         fr, fc = index[rows], index[cols]
         self.keep = (fr >= 0) & (fc >= 0)
-        key = fc[self.keep] * nf + fr[self.keep]  # column-major: CSC order
-        uniq, self.position = np.unique(key, return_inverse=True)
-        self.indices = (uniq % nf).astype(np.int32)
-        self.indptr = np.searchsorted(uniq // nf, np.arange(nf + 1)).astype(np.int32)
-        self.shape = (nf, nf)
-        self._work = self.matrix(np.zeros(len(rows)))  # reused by the solver's own products
-        # the direct solver of the Newton system: band LU after RCM, or SuperLU (linear.py)
+        # the direct solver of the Newton system: band LU after RCM, or SuperLU (linear.py);
+        # it holds the CSC pattern too
         self.linear = LinearSolver(nf, fr[self.keep], fc[self.keep])
+        self.position = self.linear.csc_position
+        self.indices, self.indptr = self.linear.indices, self.linear.indptr
+        self._work = self.matrix(np.zeros(len(rows)))  # reused by the solver's own products
 
     def matrix(self, values):
         """The free-free tangent as a new CSC matrix."""
-        data = np.bincount(self.position, weights=values[self.keep],
-                           minlength=len(self.indices))
-        return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+        return self.linear.matrix(values[self.keep])
 
     def work_matrix(self, values):
         """The tangent in a CSC matrix owned by the assembler (overwritten by the next call):
