@@ -8,10 +8,36 @@ Newton iteration adds every term's residual and tangent values; the tangent is t
 """
 
 import numpy as np
+from numba import literal_unroll, njit
 
 from .elements.rod2 import update_configuration
 from .linear import LinearSolver, SingularTangent  # noqa: F401  (raised by solve)
 from .terms import TERMS
+from .terms.kernel import add_term
+
+
+@njit(cache=True)
+def assemble_terms(params, offsets, s, r, values):
+    """Residual r (zeroed first) and tangent values of the terms of `params` (a tuple of their
+    named tuples; term k owns values[offsets[k]:offsets[k + 1]]); returns the force scale,
+    the largest norm of a term's forces or of the residual."""
+    r[:] = 0.0
+    scale = 0.0
+    k = 0
+    for p in literal_unroll(params):
+        scale = max(scale, add_term(p, s, r, values[offsets[k]:offsets[k + 1]]))
+        k += 1
+    return max(scale, np.sqrt(r @ r))
+
+
+@njit(cache=True)
+def apply_update(m, s, delta):
+    """The configuration update of a full-length increment (theory §5.5); m: the mesh's
+    arrays (:attr:`Equations.update_arrays`)."""
+    n_trans, conn_r, length, slot_r, N, lambda_offset = m
+    update_configuration(delta, n_trans, s.d, s.qR, s.qP, s.KP, s.qI, conn_r, length, slot_r, N)
+    for i in range(s.lam.size):
+        s.lam[i] += delta[lambda_offset + i]
 
 
 class Assembler:
@@ -26,6 +52,8 @@ class Assembler:
         index[self.free] = np.arange(nf)
         fr, fc = index[rows], index[cols]
         self.keep = (fr >= 0) & (fc >= 0)
+        self.kept = np.flatnonzero(self.keep)  # the values of the free-free tangent, and their
+        self.free_rows, self.free_cols = fr[self.kept], fc[self.kept]  # places in it
         # the direct solver of the Newton system: band LU after RCM, or SuperLU (linear.py);
         # it holds the CSC pattern too
         self.linear = LinearSolver(nf, fr[self.keep], fc[self.keep])
@@ -49,6 +77,16 @@ class Assembler:
         self.linear.factor(values[self.keep])
         return self.linear.solve(rhs)
 
+    def band_arrays(self):
+        """What the compiled Newton solve needs of the band solver: (free DOFs, free DOFs in
+        the band's order, index of each kept value, its flat place in ab, ab, kl, ku, ipiv);
+        None with SuperLU."""
+        ls = self.linear
+        if ls.method != "band":
+            return None
+        return (self.free, self.free[ls.perm], self.kept, ls.position, ls.ab, ls.kl, ls.ku,
+                ls.ipiv)
+
 
 class Equations:
     """Residual and tangent of a meshed model as the sum of its terms; the configuration
@@ -68,9 +106,15 @@ class Equations:
             self.slices[name] = slice(start, start + rows[-1].size)
             start += rows[-1].size
         self.n_values = start
+        self.params = tuple(t.params for t in self.terms.values())
+        self.offsets = np.array([0] + [sl.stop for sl in self.slices.values()], np.int64)
+        ip = mesh.inertia
+        self.update_arrays = (mesh.n_trans, mesh.conn_r, mesh.length, ip.slot_r, ip.N,
+                              mesh.lambda_offset)
         self.assembler = Assembler(mesh.n_dofs, mesh.fixed, np.concatenate(rows),
                                    np.concatenate(cols))
         self.free = self.assembler.free
+        self.band = self.assembler.band_arrays()
         # the round-off floor of the residual: the strains of stiff elements lose ε of the
         # chord, and their resultants ε C; the residual cannot be trusted below that
         self.residual_floor = 8 * np.finfo(float).eps * np.sqrt(np.sum(
@@ -82,15 +126,19 @@ class Equations:
     def __contains__(self, name):
         return name in self.terms
 
+    def prepare(self, state, t):
+        """Set what every term keeps fixed in a Newton solve at load time t."""
+        for term in self.terms.values():
+            term.prepare(state, t)
+
     def assemble(self, state, t):
         """Residual P (all DOFs), tangent values (pattern order) and the force scale (the
         largest norm of a term's forces or of the residual)."""
-        r = np.zeros(self.mesh.n_dofs)
+        self.prepare(state, t)
+        r = np.empty(self.mesh.n_dofs)
         values = np.empty(self.n_values)
-        scale = 0.0
-        for name, term in self.terms.items():
-            scale = max(scale, term.add(state, t, r, values[self.slices[name]]))
-        return r, values, max(scale, float(np.linalg.norm(r)))
+        scale = assemble_terms(self.params, self.offsets, state.arrays(), r, values)
+        return r, values, scale
 
     def operator_values(self, state, t, names):
         """Tangent values of the named operators alone (pattern order, zero elsewhere): an
@@ -118,7 +166,4 @@ class Equations:
 
     def update(self, state, delta):
         """Apply a full-length increment to the configuration (theory §5.5)."""
-        m = self.mesh
-        update_configuration(delta, m.n_trans, state.d, state.qR, state.qP, state.KP,
-                             state.qI, m.conn_r, m.length, m.inertia.slot_r, m.inertia.N)
-        state.lam += delta[m.lambda_offset:]
+        apply_update(self.update_arrays, state.arrays(), delta)

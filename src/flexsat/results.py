@@ -101,6 +101,9 @@ class ResultsWriter:
                      for key, value in values.items()}
         dtype = self.slots[0].dtype if self.file else state_type(state)
         self.records = (np.zeros((), dtype), np.zeros((), dtype))
+        for record in self.records:  # the names and types are checked once, on the first step
+            fill(record, state)
+        self.fields = [{key: record[key] for key in dtype.names} for record in self.records]
 
     def checkpoint(self):
         """The solver state of the valid checkpoint and the time of its step."""
@@ -109,8 +112,8 @@ class ResultsWriter:
 
     def append(self, record, state):
         """Add one step: {dataset path: value of that step, "time": t}, and the solver state
-        {name: array} at that step (the same names and shapes every step). Both are copied:
-        the caller may reuse its arrays."""
+        {name: array} at that step (the same names, shapes and types every step). Both are
+        copied: the caller may reuse its arrays."""
         now = monotonic()
         if self.rows is None:
             self._allocate(record, state)
@@ -122,8 +125,13 @@ class ResultsWriter:
                              f"{sorted(self.rows)}")
         for key, value in record.items():
             self.rows[key][self.held] = value
-        spare = self.records[self.state is not None and self.state[2] is self.records[0]]
-        fill(spare, state)
+        k = int(self.state is not None and self.state[2] is self.records[0])
+        spare, fields = self.records[k], self.fields[k]
+        if len(state) != len(fields):
+            raise ValueError(f"checkpoint: the state holds {sorted(state)}, the first step's "
+                             f"{sorted(fields)}")
+        for key, value in state.items():
+            fields[key][...] = value
         self.held += 1  # an interruption up to here leaves the previous step whole
         self.state = (self.count + self.held, float(record["time"]), spare)
         if self.held == self.capacity or (self.count + self.held) % self.chunk == 0 or \

@@ -16,7 +16,7 @@ from .integrators import make_integrator
 from .mesh import build_mesh
 from .model import Model, load_model
 from .results import ResultsWriter
-from .rotations import quats_mul, quats_to_matrices
+from .measures import momenta_and_kinetic_energy, node_triads, spatial_angular_velocities
 from .solvers.dynamic import DynamicSolver
 from .solvers.static import StaticSolver
 from .solvers.stepping import interval, time_grid
@@ -111,14 +111,14 @@ class Simulation:
         n = len(self.grid) - 1
         if self.writer is not None and (self.k % self.model.analysis.output_every == 0
                                         or self.k == n):
-            self.writer.append(self.record(self.time, result), self.state.to_dict())
+            self.writer.append(self.record(self.time, result), self.state.to_dict(copy=False))
         for hook in self.hooks:
             hook(self, result)
 
     # -- output
     def node_quaternions(self, beam):
         nodes = self.mesh.beams[beam]
-        return quats_mul(self.state.qR[nodes.slot_r], nodes.q0)
+        return node_triads(self.state.qR, nodes.slot_r, nodes.q0)
 
     def record(self, t, newton):
         """One output step in the results layout (docs/results.md)."""
@@ -127,27 +127,21 @@ class Simulation:
         Z, V = s.Z.copy(), s.V.copy()  # the State's arrays change in place: a record copies
         dynamic = self.integrator is not None
         v = s.v if dynamic else np.zeros_like(s.d)
-        w = np.einsum("rij,rj->ri", quats_to_matrices(s.qR), s.WR)  # spatial w at the slots
+        w = spatial_angular_velocities(s.qR, s.WR)
         elastic = eq["elastic"]
+        linear, angular, kinetic = momenta_and_kinetic_energy(
+            Z, V, s.d, v, s.qI, s.WI, ip.slot_t, ip.N, ip.weight, ip.rhoA, ip.J)
         out = {"time": t, "frame/position": Z, "frame/velocity": V,
                "energy/strain": elastic.energy,
                "energy/potential": eq["gravity"].potential if "gravity" in eq else 0.0,
+               "energy/kinetic": kinetic, "momentum/linear": linear,
+               "momentum/angular": angular,
                "solver/iterations": newton.iterations, "solver/residual": newton.residual}
-        # kinetic energy and momenta by the inertia quadrature
-        mass = ip.weight * ip.rhoA
-        x = Z + np.einsum("pi,pij->pj", ip.N, s.d[ip.slot_t])
-        xdot = V + np.einsum("pi,pij->pj", ip.N, v[ip.slot_t])
-        JW = np.einsum("pij,pj->pi", ip.J, s.WI)
-        out["energy/kinetic"] = 0.5 * float(mass @ np.einsum("pi,pi->p", xdot, xdot)
-                                            + ip.weight @ np.einsum("pi,pi->p", s.WI, JW))
-        out["momentum/linear"] = mass @ xdot
-        out["momentum/angular"] = mass @ np.cross(x, xdot) + ip.weight @ np.einsum(
-            "pij,pj->pi", quats_to_matrices(s.qI), JW)
         for name, nodes in m.beams.items():
             d = s.d[nodes.slot_t]
             out[f"beams/{name}/position"] = Z + d
             out[f"beams/{name}/relative_position"] = d
-            out[f"beams/{name}/rotation"] = self.node_quaternions(name)
+            out[f"beams/{name}/rotation"] = node_triads(s.qR, nodes.slot_r, nodes.q0)
             out[f"beams/{name}/velocity"] = V + v[nodes.slot_t]
             out[f"beams/{name}/angular_velocity"] = w[nodes.slot_r]
             out[f"beams/{name}/strain"] = elastic.strain[nodes.elements]

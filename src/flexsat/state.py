@@ -8,11 +8,17 @@ scalars of step control. Integrators and solvers change it in place; the checkpo
 file is ``to_dict()``, and ``from_dict()`` restores it exactly.
 """
 
+from collections import namedtuple
 from dataclasses import dataclass, fields
 
 import numpy as np
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])  # the unit quaternion, x y z w
+
+ARRAYS = ("d", "qR", "qP", "KP", "qI", "lam", "d_n", "v", "a", "acc", "qI_n", "WI", "aI", "AI",
+          "qR_n", "WR", "aR", "AR", "strain_n", "strain_rate", "strain_a", "Z", "V",
+          "frame_acceleration")
+StateArrays = namedtuple("StateArrays", ARRAYS)  # the State as compiled kernels see it
 
 
 @dataclass
@@ -70,6 +76,10 @@ class State:
 
     CONFIGURATION = ("d", "qR", "qP", "KP", "qI", "lam")
 
+    def arrays(self):
+        """The State's arrays (not copies) as one named tuple, for compiled kernels."""
+        return StateArrays(*(getattr(self, k) for k in ARRAYS))
+
     def configuration(self):
         """A copy of the trial configuration (to restore after a finite-difference probe)."""
         return {k: getattr(self, k).copy() for k in self.CONFIGURATION}
@@ -78,9 +88,11 @@ class State:
         for k, value in saved.items():
             getattr(self, k)[...] = value
 
-    def to_dict(self):
-        """Every non-empty field as an array (scalars as 0-d arrays): the checkpoint."""
-        out = {f.name: np.array(getattr(self, f.name), copy=True) for f in fields(self)}
+    def to_dict(self, copy=True):
+        """Every non-empty field as an array (scalars as 0-d arrays): the checkpoint. Without
+        `copy`, the arrays are the State's own (for a writer that copies them at once)."""
+        as_array = np.array if copy else np.asarray
+        out = {f.name: as_array(getattr(self, f.name)) for f in fields(self)}
         return {k: v for k, v in out.items() if v.size}
 
     def load(self, data):

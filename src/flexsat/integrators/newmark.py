@@ -11,11 +11,14 @@ inertia force Λ(JA + W × JW) and its consistent tangent (theory (8.14)) enter 
 rotation slots carry the same kinematics for output.
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
 from ..rotations import (hat_into, matmul3, quat_conj, quat_log, quat_mul, quat_to_matrix_into,
                          quats_to_matrices, tangent_inv_into)
+from ..terms.kernel import Term, add_scaled, register
 
 
 def generalized_alpha(rho_inf):
@@ -42,7 +45,7 @@ def material_kinematics(qn, q, Wn, an, h, beta, gamma, W, a):
 
 @njit(cache=True)
 def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, slot_r, N, weight,
-                   rhoA, J, n_trans, h, beta, gamma, alpha_m, alpha_f, r, values, acc_node):
+                   rhoA, J, n_trans, coefficients, r, values, acc_node):
     """Inertia residual and tangent of every inertia point, into r (all DOFs) and values
     (pattern: translational blocks (n, 2, 2, 3, 3), then rotational ones); returns the
     largest rotation |Θ| of a point over the step.
@@ -52,7 +55,8 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
     𝓜_rot = −hat(f) + Λ(c_acc J + c_vel (hat(W) J − hat(JW))) Λ_n^T T⁻¹(Λ_n Θ)
     (theory (8.14)), where Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²),
     W = W_n + h[(1−γ)a_n + γa] (theory (8.5)) and A the true acceleration of the generalized-α
-    relation."""
+    relation. coefficients: (h, β, γ, α_m, α_f)."""
+    h, beta, gamma, alpha_m, alpha_f = coefficients
     bh2 = beta * h * h
     c_acc = (1.0 - alpha_m) / ((1.0 - alpha_f) * bh2)
     c_vel = gamma / (beta * h)
@@ -158,8 +162,22 @@ class Newmark:
 
     def __init__(self, beta, gamma, alpha_m=0.0, alpha_f=0.0):
         self.beta, self.gamma, self.alpha_m, self.alpha_f = beta, gamma, alpha_m, alpha_f
-        self.h = None  # the step under way; None: none (initial accelerations)
-        self.largest_rotation = 0.0  # largest |Θ| of the inertia points in the current trial
+        # (h, β, γ, α_m, α_f) for the compiled inertia term; h = 0: no step under way
+        self.coefficients = np.array([0.0, beta, gamma, alpha_m, alpha_f])
+        self.largest = np.zeros(1)  # largest |Θ| of the inertia points in the current trial
+
+    @property
+    def h(self):
+        """The step under way; None: none (initial accelerations)."""
+        return float(self.coefficients[0]) or None
+
+    @h.setter
+    def h(self, h):
+        self.coefficients[0] = h or 0.0
+
+    @property
+    def largest_rotation(self):
+        return float(self.largest[0])
 
     @classmethod
     def from_analysis(cls, analysis):
@@ -223,12 +241,36 @@ class Newmark:
         s.aI[...], s.aR[...] = s.AI, s.AR
 
 
-class NewmarkInertia:
+InertiaParams = namedtuple("InertiaParams", [
+    "slot_t", "slot_r", "N", "weight", "rhoA", "J", "n_trans",  # the inertia points
+    "coefficients", "largest",  # the integrator's (h, β, γ, α_m, α_f) and largest |Θ|
+    "acc_node", "part"])  # scratch
+
+
+@njit(cache=True)
+def inertia_kernel(p, s, r, values):
+    """Inertia residual and tangent values; nothing while no step is under way."""
+    if p.coefficients[0] == 0.0:
+        values[:] = 0.0
+        return 0.0
+    p.part[:] = 0.0
+    p.largest[0] = inertia_forces(
+        s.d, s.d_n, s.v, s.a, s.acc, s.qI_n, s.qI, s.WI, s.aI, s.AI, s.frame_acceleration,
+        p.slot_t, p.slot_r, p.N, p.weight, p.rhoA, p.J, p.n_trans, p.coefficients, p.part,
+        values, p.acc_node)
+    return add_scaled(r, p.part)
+
+
+register(InertiaParams, inertia_kernel)
+
+
+class NewmarkInertia(Term):
     """Inertia term of the Newmark family: translational Σ M_IJ (acc_J + Z̈) with the
     consistent mass, rotational w Λ(JA + W × JW) with its tangent (theory (8.14)); named operator
     "mass" M⁰ = ∫ N_I N_J diag(A_ρ 1, I_ρ) (theory (9.2), (16.3))."""
 
     name = "inertia"
+    kernel = staticmethod(inertia_kernel)
 
     def __init__(self, mesh, integrator):
         self.mesh, self.integrator = mesh, integrator
@@ -237,10 +279,11 @@ class NewmarkInertia:
         # translational consistent mass, pattern (n, 2, 2) × 1₃, constant
         self.mass_blocks = (ip.weight * ip.rhoA)[:, None, None] * ip.N[:, :, None] * \
             ip.N[:, None, :]
-        self.acc_node = np.zeros((mesh.n_trans, 3))  # scratch: nodal accelerations
+        self.params = InertiaParams(
+            ip.slot_t, ip.slot_r, ip.N, ip.weight, ip.rhoA, ip.J, mesh.n_trans,
+            integrator.coefficients, integrator.largest, np.zeros((mesh.n_trans, 3)),
+            np.zeros(mesh.n_dofs))
         self.operators = {"mass": self.mass_values}
-
-    active = True
 
     def pattern(self):
         shape = (len(self.mesh.inertia), 2, 2, 3, 3)
@@ -251,21 +294,6 @@ class NewmarkInertia:
                 np.broadcast_to(th[:, None, :, None, :], shape)]
         return (np.concatenate([x.ravel() for x in rows]),
                 np.concatenate([x.ravel() for x in cols]))
-
-    def add(self, state, t, r, values):
-        """Inertia residual and tangent values; nothing while no step is under way."""
-        ig, m, s = self.integrator, self.mesh, state
-        if ig.h is None:
-            values[...] = 0.0
-            return 0.0
-        ip = m.inertia
-        inertia = np.zeros_like(r)
-        ig.largest_rotation = inertia_forces(
-            s.d, s.d_n, s.v, s.a, s.acc, s.qI_n, s.qI, s.WI, s.aI, s.AI, s.frame_acceleration,
-            ip.slot_t, ip.slot_r, ip.N, ip.weight, ip.rhoA, ip.J, m.n_trans, ig.h, ig.beta,
-            ig.gamma, ig.alpha_m, ig.alpha_f, inertia, values, self.acc_node)
-        r += inertia
-        return float(np.linalg.norm(inertia))
 
     def mass_values(self, state, t):
         """Values of the mass operator M⁰ in this term's pattern."""

@@ -1,15 +1,24 @@
-"""Newton's method on the manifold with round-off-aware stopping rules (theory §14.1, §14.3)."""
+"""Newton's method on the manifold with round-off-aware stopping rules (theory §14.1, §14.3).
+
+With the band solver (linear.py) the whole solve runs compiled, assembly, factorization,
+solve and update, in one call (:func:`newton_band`); with SuperLU the iterations are driven
+from Python around the same compiled assembly and update. Both stop by :func:`stop`.
+"""
 
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
-from ..assembly import SingularTangent
+from ..assembly import SingularTangent, apply_update, assemble_terms
 from ..errors import SolverError
+from ..linear import band_factor, band_solve
 
 ROUNDOFF_INCREMENT = 1.0e-12  # relative: a Newton increment this small is at round-off
 ROUNDOFF_RESIDUAL = 1.0e-13  # relative to the force scale: a residual at round-off
 MAX_STEP_ROTATION = 0.5 * np.pi  # |Θ| per step at most (the logarithm needs |Θ| < π)
+# how a compiled solve ended
+CONVERGED, NOT_CONVERGED, NOT_FINITE, SINGULAR, TOO_LARGE_ROTATION = range(5)
 
 
 @dataclass
@@ -19,40 +28,139 @@ class NewtonResult:
     history: list = field(default_factory=list)
 
 
-def newton(equations, state, t, tol, max_iterations, integrator=None):
-    """Newton's method at load time t; converged when ‖P‖ ≤ tol ‖P⁽⁰⁾‖, or when the residual
-    is at round-off, or the increment is at round-off and ‖P‖ stopped falling."""
-    free, mesh = equations.free, equations.mesh
-    history = []
-    position_scale = max(1.0, float(np.abs(state.d).max()))
+@njit(cache=True)
+def stop(history, it, force_scale, step, tol, floor, position_scale):
+    """Converged: ‖P‖ ≤ tol ‖P⁽⁰⁾‖, or the residual at round-off of the force scale (or
+    below the floor), or the increment at round-off while ‖P‖ stopped falling."""
+    norm = history[it]
+    if norm <= max(tol * history[0], ROUNDOFF_RESIDUAL * force_scale, floor):
+        return True
+    return it > 0 and step <= ROUNDOFF_INCREMENT * position_scale and \
+        norm >= 0.5 * history[it - 1]
+
+
+@njit(cache=True)
+def free_norm(r, free):
+    total = 0.0
+    for i in free:
+        total += r[i] * r[i]
+    return np.sqrt(total)
+
+
+@njit(cache=True)
+def worst_dof(r, free):
+    """The free DOF with the largest |residual| (the first non-finite one if any)."""
+    worst, big = free[0], -1.0
+    for i in free:
+        if not np.isfinite(r[i]):
+            return i
+        if abs(r[i]) > big:
+            worst, big = i, abs(r[i])
+    return worst
+
+
+@njit(cache=True)
+def newton_band(params, offsets, s, mesh, band, tol, floor, max_iterations, largest, history,
+                r, values, delta):
+    """Newton's method with the band LU, compiled; band: (free DOFs, free DOFs in the band's
+    order, index of each kept tangent value, its flat position in ab, ab, kl, ku, ipiv).
+    largest: [|Θ|] of the inertia term, checked only if it has size 1. Returns (status,
+    iterations, worst DOF)."""
+    free, free_perm, kept, position, ab, kl, ku, ipiv = band
+    flat = ab.reshape(ab.size)
+    b = np.empty(free_perm.size)
+    position_scale = max(1.0, np.abs(s.d).max()) if s.d.size else 1.0
     step = np.inf
+    worst = free[0]
     for it in range(max_iterations + 1):
-        r, values, force_scale = equations.assemble(state, t)
-        norm = float(np.linalg.norm(r[free]))
-        history.append(norm)
-        if not np.isfinite(norm):
-            bad = free[np.flatnonzero(~np.isfinite(r[free]))[0]]
-            raise SolverError("the residual is not finite (NaN or Inf) at "
-                              f"{mesh.describe_dof(bad)}", history)
-        if norm <= max(tol * history[0], ROUNDOFF_RESIDUAL * force_scale,
-                       equations.residual_floor):
-            return NewtonResult(it, norm, history)
-        if it and step <= ROUNDOFF_INCREMENT * position_scale and norm >= 0.5 * history[-2]:
-            return NewtonResult(it, norm, history)
+        force_scale = assemble_terms(params, offsets, s, r, values)
+        history[it] = free_norm(r, free)
+        if not np.isfinite(history[it]):
+            return NOT_FINITE, it, worst_dof(r, free)
+        if stop(history, it, force_scale, step, tol, floor, position_scale):
+            return CONVERGED, it, worst
+        if it == max_iterations:
+            break
+        flat[:] = 0.0
+        for k in range(kept.size):
+            flat[position[k]] += values[kept[k]]
+        if band_factor(ab, kl, ku, ipiv):
+            return SINGULAR, it, worst
+        worst = worst_dof(r, free)
+        for i in range(free_perm.size):
+            b[i] = -r[free_perm[i]]
+        band_solve(ab, kl, ku, ipiv, b)
+        delta[:] = 0.0
+        for i in range(free_perm.size):
+            delta[free_perm[i]] = b[i]
+        step = np.sqrt(b @ b)
+        apply_update(mesh, s, delta)
+        if largest.size and largest[0] > MAX_STEP_ROTATION:
+            return TOO_LARGE_ROTATION, it, worst
+    return NOT_CONVERGED, max_iterations, worst
+
+
+def newton(equations, state, t, tol, max_iterations, integrator=None):
+    """Newton's method at load time t (stopping rules: :func:`stop`); raises SolverError."""
+    eq = equations
+    eq.prepare(state, t)
+    history = np.zeros(max_iterations + 1)
+    largest = np.zeros(1 if integrator is not None else 0)
+    if integrator is not None:
+        largest = integrator.largest
+    args = (eq.params, eq.offsets, state.arrays(), eq.update_arrays)
+    r, values, delta = np.empty(eq.mesh.n_dofs), np.empty(eq.n_values), np.empty(eq.mesh.n_dofs)
+    if eq.band is not None:
+        status, it, worst = newton_band(*args, eq.band, tol, eq.residual_floor, max_iterations,
+                                        largest, history, r, values, delta)
+    else:
+        status, it, worst = newton_python(eq, *args, tol, max_iterations, largest, history, r,
+                                          values, delta)
+    history = history[:it + 1].tolist()
+    if status == CONVERGED:
+        return NewtonResult(it, history[-1], history)
+    raise SolverError(failure(status, eq.mesh.describe_dof(worst), max_iterations, largest),
+                      history)
+
+
+def failure(status, where, max_iterations, largest):
+    """What went wrong in a solve that ended with `status` (not CONVERGED)."""
+    if status == NOT_CONVERGED:
+        return f"Newton did not converge in {max_iterations} iterations; largest residual at " \
+            f"{where}"
+    if status == NOT_FINITE:
+        return f"the residual is not finite (NaN or Inf) at {where}"
+    if status == SINGULAR:
+        return "the tangent matrix is singular (is the structure free to move? a static " \
+            "analysis needs supports)"
+    return f"a rotation of {largest[0]:.3g} rad in one step (at most π/2 can be integrated): " \
+        "reduce dt"
+
+
+def newton_python(eq, params, offsets, s, mesh, tol, max_iterations, largest, history, r,
+                  values, delta):
+    """:func:`newton_band`'s iterations driven from Python, for the sparse (SuperLU) solver."""
+    free = eq.free
+    position_scale = max(1.0, float(np.abs(s.d).max()))
+    step, worst = np.inf, free[0]
+    for it in range(max_iterations + 1):
+        force_scale = assemble_terms(params, offsets, s, r, values)
+        history[it] = free_norm(r, free)
+        if not np.isfinite(history[it]):
+            return NOT_FINITE, it, worst_dof(r, free)
+        if stop(history, it, force_scale, step, tol, eq.residual_floor, position_scale):
+            return CONVERGED, it, worst
         if it == max_iterations:
             break
         try:
-            dx = equations.solve(values, -r[free])
+            dx = eq.solve(values, -r[free])
         except SingularTangent:
-            raise SolverError("the tangent matrix is singular (is the structure free to "
-                              "move? a static analysis needs supports)", history) from None
-        worst = free[np.argmax(np.abs(r[free]))]
-        delta = np.zeros(mesh.n_dofs)
+            return SINGULAR, it, worst
+        worst = worst_dof(r, free)
+        delta[:] = 0.0
         delta[free] = dx
         step = float(np.linalg.norm(dx))
-        equations.update(state, delta)
-        if integrator is not None and integrator.largest_rotation > MAX_STEP_ROTATION:
-            raise SolverError(f"a rotation of {integrator.largest_rotation:.3g} rad in one step "
-                              "(at most π/2 can be integrated): reduce dt", history)
-    raise SolverError(f"Newton did not converge in {max_iterations} iterations; largest "
-                      f"residual at {mesh.describe_dof(worst)}", history)
+        apply_update(mesh, s, delta)
+        if largest.size and largest[0] > MAX_STEP_ROTATION:
+            return TOO_LARGE_ROTATION, it, worst
+    return NOT_CONVERGED, max_iterations, worst

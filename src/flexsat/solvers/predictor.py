@@ -7,55 +7,88 @@ by Newton on the six rigid modes (residual and tangent projected on them). Posit
 exactly about the centre of mass, so a finite rotation per step costs no strain; Newton then
 corrects only the deformation. (The additive update of a finite rotation stretches a stiff
 structure by O(θ²), and the ensuing corrections feed the nearly massless spin about a beam's
-axis: Newton diverges for the seed's satellite at h = 50–100 s without this.)
+axis: Newton diverges for the seed's satellite at h = 50–100 s without this.) Compiled whole:
+each projected iteration costs one assembly and a 6 × 6 solve.
 """
 
 import numpy as np
 from numba import njit
 
-from ..rotations import expm, quat_conj, quat_log, quat_mul, quats_to_matrices
+from ..assembly import apply_update, assemble_terms
+from ..rotations import expm, quat_conj, quat_log, quat_mul, quat_to_matrix
 
 
 def rigid_predictor(equations, state, integrator, t, iterations=3):
-    m, s = equations.mesh, state
-    h, b = integrator.h, integrator.beta
-    mass = m.lumped_mass()
-    if s.rotation_count == 2:
-        theta = 2 * s.rotation_history[1] - s.rotation_history[0]
+    """Move `state` (at t_n) rigidly to the predicted start of the step to t."""
+    eq, a = equations, equations.assembler
+    eq.prepare(state, t)
+    n = eq.mesh.n_dofs
+    predict_rigid_motion(eq.params, eq.offsets, state.arrays(), eq.update_arrays, a.free,
+                         a.kept, a.free_rows, a.free_cols, eq.mesh.lumped_mass(), integrator.h,
+                         integrator.beta, state.rotation_history, state.rotation_count,
+                         iterations, np.empty(n), np.empty(eq.n_values), np.empty(n))
+
+
+@njit(cache=True)
+def predict_rigid_motion(params, offsets, s, mesh, free, kept, rows, cols, mass, h, beta,
+                         history, count, iterations, r, values, delta):
+    """The predictor, compiled: the extrapolated rigid motion, then `iterations` Newton
+    iterations on the rigid modes (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄), x = d − centre of mass."""
+    total = mass.sum()
+    if count == 2:
+        theta = 2.0 * history[1] - history[0]
     else:
-        R = quats_to_matrices(s.qR_n)
-        w = np.einsum("rij,rj->ri", R, s.WR).mean(axis=0)
-        alpha = np.einsum("rij,rj->ri", R, s.aR).mean(axis=0)
-        theta = h * w + h * h * (0.5 - b) * alpha
-    shift = mass @ (h * s.v + h * h * (0.5 - b) * s.a) / mass.sum()
-    move_rigidly(equations, state, shift, theta)
-    free = equations.free
-    modes = np.zeros((m.n_dofs, 6))  # rigid modes: (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄)
-    nt3 = 3 * m.n_trans
-    modes[:nt3, :3] = np.tile(np.eye(3), (m.n_trans, 1))
-    modes[nt3:m.lambda_offset, 3:] = np.tile(np.eye(3), (m.n_rot, 1))
+        theta = np.zeros(3)
+        for k in range(s.qR_n.shape[0]):
+            R = quat_to_matrix(s.qR_n[k])
+            theta += R @ (h * s.WR[k] + h * h * (0.5 - beta) * s.aR[k])
+        theta /= s.qR_n.shape[0]
+    shift = mass @ (h * s.v + h * h * (0.5 - beta) * s.a) / total
+    move_rigidly(mesh, s, mass, shift, theta, delta)
+    n_trans, lambda_offset = mesh[0], mesh[5]
+    modes = np.zeros((free.size, 6))  # the rigid modes on the free DOFs
+    KM = np.empty((free.size, 6))
     for _ in range(iterations):
-        r, values, _ = equations.assemble(state, t)
-        x = s.d - mass @ s.d / mass.sum()
-        spin = modes[:nt3, 3:].reshape(-1, 3, 3)  # θ̄ × x = −hat(x) θ̄
-        spin[:, 0, 1], spin[:, 0, 2], spin[:, 1, 2] = x[:, 2], -x[:, 1], x[:, 0]
-        spin[:, 1, 0], spin[:, 2, 0], spin[:, 2, 1] = -x[:, 2], x[:, 1], -x[:, 0]
-        on_free = modes[free]
-        K = equations.assembler.work_matrix(values)
-        y = np.linalg.solve(on_free.T @ (K @ on_free), -on_free.T @ r[free])
-        move_rigidly(equations, state, y[:3], y[3:])
+        assemble_terms(params, offsets, s, r, values)
+        centre = mass @ s.d / total
+        for i in range(free.size):
+            g = free[i]
+            if g < 3 * n_trans:  # Δc + θ̄ × x
+                x = s.d[g // 3] - centre
+                c = g % 3
+                modes[i, c] = 1.0
+                modes[i, 3 + (c + 1) % 3] = x[(c + 2) % 3]
+                modes[i, 3 + (c + 2) % 3] = -x[(c + 1) % 3]
+            elif g < lambda_offset:  # θ̄
+                modes[i, 3 + (g - 3 * n_trans) % 3] = 1.0
+        KM[:] = 0.0
+        for k in range(kept.size):
+            v, i, j = values[kept[k]], rows[k], cols[k]
+            for c in range(6):
+                KM[i, c] += v * modes[j, c]
+        rhs = np.zeros(6)
+        for i in range(free.size):
+            for c in range(6):
+                rhs[c] -= r[free[i]] * modes[i, c]
+        y = np.linalg.solve(modes.T @ KM, rhs)
+        move_rigidly(mesh, s, mass, y[:3], y[3:], delta)
 
 
-def move_rigidly(equations, state, shift, theta):
+@njit(cache=True)
+def move_rigidly(mesh, s, mass, shift, theta, delta):
     """Translate by `shift` and turn by exp[θ^] about the centre of mass: every rotation by the
     uniform increment θ (K_P unchanged), every position exactly."""
-    m = equations.mesh
-    mass = m.lumped_mass()
-    centre = mass @ state.d / mass.sum()
-    delta = np.zeros(m.n_dofs)
-    delta[3 * m.n_trans:m.lambda_offset] = np.tile(theta, m.n_rot)
-    equations.update(state, delta)
-    state.d[...] = centre + shift + (state.d - centre) @ expm(theta).T
+    n_trans, lambda_offset = mesh[0], mesh[5]
+    centre = mass @ s.d / mass.sum()
+    delta[:] = 0.0
+    for i in range(3 * n_trans, lambda_offset):
+        delta[i] = theta[(i - 3 * n_trans) % 3]
+    apply_update(mesh, s, delta)
+    R = expm(theta)
+    for k in range(s.d.shape[0]):
+        x = s.d[k] - centre
+        for c in range(3):
+            s.d[k, c] = centre[c] + shift[c] + R[c, 0] * x[0] + R[c, 1] * x[1] + R[c, 2] * x[2]
 
 
 def record_rotation(state, q_before):

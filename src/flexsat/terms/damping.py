@@ -8,25 +8,61 @@ c_vel c C on the element's B-matrices plus the geometric terms of the damping re
 the elastic kernel with other resultants and another material stiffness.
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
 from ..elements.rod2 import midpoint_strains, resultant_forces
+from .kernel import Term, add_scaled, register
+from .scatter import scatter_add
 
 
-class MaterialDamping:
+DampingParams = namedtuple("DampingParams", [
+    "c", "edofs", "conn_t", "length", "gamma0", "kappa0", "C",  # the damped mesh
+    "rate_step",  # [c_vel, on]: ε̇ = c_vel (ε − ε_n) + ε̇⁰ in the step under way (on = 1)
+    "rate0",  # ε̇⁰ (ne, 6): the strain rate at ε = ε_n
+    "strain", "rate", "res", "tan", "part"])  # scratch
+
+
+@njit(cache=True)
+def damping_kernel(p, s, r, values):
+    """Damping forces of the trial strain rates into r, their tangent into values; nothing
+    while no step is under way (the initial state moves rigidly, undamped)."""
+    if p.rate_step[1] == 0.0:
+        values[:] = 0.0
+        return 0.0
+    c_vel = p.rate_step[0]
+    strains(s.d, s.qP, s.KP, p.conn_t, p.length, p.gamma0, p.kappa0, p.strain)
+    for e in range(p.rate.shape[0]):
+        for k in range(6):
+            p.rate[e, k] = c_vel * (p.strain[e, k] - s.strain_n[e, k]) + p.rate0[e, k]
+    damping_forces(s.d, s.qP, s.KP, p.conn_t, p.length, p.gamma0, p.kappa0, p.C, p.c, p.rate,
+                   c_vel, p.res, values.reshape(p.tan.shape), p.strain)
+    p.part[:] = 0.0
+    scatter_add(p.part, p.edofs, p.res)
+    return add_scaled(r, p.part)
+
+
+register(DampingParams, damping_kernel)
+
+
+class MaterialDamping(Term):
     """Damping forces c L_e B^T Λ C ε̇ of every damped element and their tangent."""
 
     name = "damping"
+    kernel = staticmethod(damping_kernel)
 
     def __init__(self, mesh, model, integrator):
         self.mesh, self.integrator = mesh, integrator
         self.coefficient = mesh.damping  # (ne,) c of each element's section
         self.edofs = mesh.element_dofs()
         ne = mesh.n_elements
-        self.strain = np.zeros((ne, 6))
-        self.res = np.zeros((ne, 12))
-        self.tan = np.zeros((ne, 12, 12))
+        self.params = DampingParams(
+            self.coefficient, self.edofs, mesh.conn_t, mesh.length, mesh.gamma0, mesh.kappa0,
+            mesh.C, np.zeros(2), np.zeros((ne, 6)), np.zeros((ne, 6)), np.zeros((ne, 6)),
+            np.zeros((ne, 12)), np.zeros((ne, 12, 12)), np.zeros(mesh.n_dofs))
+        self.strain = self.params.strain
         self.operators = {"damping": self.damping_values}
 
     @property
@@ -38,10 +74,16 @@ class MaterialDamping:
         return (np.broadcast_to(self.edofs[:, :, None], (ne, 12, 12)),
                 np.broadcast_to(self.edofs[:, None, :], (ne, 12, 12)))
 
-    def _forces(self, state, rate, c_vel):
-        m = self.mesh
-        damping_forces(state.d, state.qP, state.KP, m.conn_t, m.length, m.gamma0, m.kappa0,
-                       m.C, self.coefficient, rate, c_vel, self.res, self.tan, self.strain)
+    def prepare(self, state, t):
+        """The affine closed form of the strain rate in the step under way: the scheme's
+        rate at ε = ε_n, and c_vel = ∂ε̇/∂ε."""
+        ig, p = self.integrator, self.params
+        if ig.h is None:
+            p.rate_step[1] = 0.0
+            return
+        p.rate0[...] = ig.rates(state.strain_n, state.strain_n, state.strain_rate,
+                                state.strain_a)[1]
+        p.rate_step[:] = ig.c_vel, 1.0
 
     def strain_rate(self, state):
         """(scheme variable, rate) of the material strains of the trial configuration."""
@@ -51,22 +93,13 @@ class MaterialDamping:
         return self.integrator.rates(self.strain, state.strain_n, state.strain_rate,
                                      state.strain_a)
 
-    def add(self, state, t, r, values):
-        ig = self.integrator
-        if ig.h is None:  # no step under way: the initial state moves rigidly, undamped
-            values[...] = 0.0
-            return 0.0
-        _, rate = self.strain_rate(state)
-        self._forces(state, rate, ig.c_vel)
-        forces = np.bincount(self.edofs.ravel(), self.res.ravel(), minlength=self.mesh.n_dofs)
-        r += forces
-        values[...] = self.tan.ravel()
-        return float(np.linalg.norm(forces))
-
     def damping_values(self, state, t):
         """The damping operator D = ∂(damping forces)/∂(velocity) about `state` at rest."""
-        self._forces(state, np.zeros_like(self.strain), 1.0)
-        return self.tan.ravel().copy()
+        m, p = self.mesh, self.params
+        damping_forces(state.d, state.qP, state.KP, m.conn_t, m.length, m.gamma0, m.kappa0,
+                       m.C, self.coefficient, np.zeros_like(self.strain), 1.0, p.res, p.tan,
+                       self.strain)
+        return p.tan.ravel().copy()
 
     def commit(self, state):
         """Store the converged strains, their rate and scheme variable as those of t_n."""

@@ -10,10 +10,13 @@ that balances the saddle-point matrix. Linearizing c_i once more (Δ(R e) = Δθ
 blocks s λ_i hat(p_b) hat(e_a) (aa), −s λ_i hat(e_a) hat(p_b) (ab), and their negatives for b.
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
 from ..rotations import hat_into, quat_to_matrix_into
+from .kernel import Term, register
 
 
 def pattern(mesh):
@@ -30,22 +33,6 @@ def pattern(mesh):
             np.broadcast_to(lam[:, None, None, :], (n, 2, 3, 2)),
             np.broadcast_to(th[:, None, :, :], (n, 2, 2, 3))]
     return rows, cols
-
-
-def constraint_terms(mesh, qR, lam, scale):
-    """Residual (all DOFs), the constraint values g (n, 2), and the tangent values
-    (θθ, θλ, λθ) in the order of :func:`pattern`."""
-    rv = mesh.revolutes
-    n = len(rv.slot_a)
-    r = np.zeros(mesh.n_dofs)
-    g = np.zeros((n, 2))
-    hess = np.zeros((n, 2, 2, 3, 3))
-    coupling = np.zeros((n, 2, 3, 2))
-    revolute_forces(qR, rv.slot_a, rv.slot_b, rv.axis, rv.normals, lam, scale, mesh.n_trans,
-                    r, g, hess, coupling)
-    r[mesh.lambda_offset:] = scale * g.ravel()
-    transposed = coupling.transpose(0, 3, 1, 2)  # (n, 2 λ, 2 ends, 3)
-    return r, g, (hess.ravel(), coupling.ravel(), transposed.ravel())
 
 
 @njit(cache=True)
@@ -94,17 +81,66 @@ def revolute_forces(qR, slot_a, slot_b, axis, normals, lam, scale, n_trans, r, g
                     hess[k, 1, 1, x, y] -= h_ab
 
 
-class Revolutes:
+JointParams = namedtuple("JointParams", [
+    "slot_a", "slot_b", "axis", "normals", "scale", "n_trans", "lambda_offset",
+    "g", "hess", "coupling", "part"])  # outputs and scratch
+
+
+@njit(cache=True)
+def joint_kernel(p, s, r, values):
+    """Multiplier moments and constraint rows s g_i into r; the tangent blocks (θθ, θλ, λθ),
+    in the order of :func:`pattern`, into values."""
+    constraint_blocks(p, s.qR, s.lam)
+    for i in range(r.size):
+        r[i] += p.part[i]
+    n = p.g.shape[0]
+    for k in range(n):
+        for i in range(2):
+            r[p.lambda_offset + 2 * k + i] += p.scale * p.g[k, i]
+    nh = p.hess.size
+    values[:nh] = p.hess.reshape(nh)
+    nc = p.coupling.size
+    values[nh:nh + nc] = p.coupling.reshape(nc)
+    for k in range(n):  # λθ: the coupling transposed, (n, 2 λ, 2 ends, 3)
+        for i in range(2):
+            for e in range(2):
+                for x in range(3):
+                    values[nh + nc + ((k * 2 + i) * 2 + e) * 3 + x] = p.coupling[k, e, x, i]
+    return 0.0
+
+
+@njit(cache=True)
+def constraint_blocks(p, qR, lam):
+    """The multiplier moments (into p.part), g and the θθ and θλ blocks of every joint."""
+    p.part[:] = 0.0
+    p.g[:] = 0.0
+    p.hess[:] = 0.0
+    p.coupling[:] = 0.0
+    revolute_forces(qR, p.slot_a, p.slot_b, p.axis, p.normals, lam, p.scale, p.n_trans, p.part,
+                    p.g, p.hess, p.coupling)
+
+
+register(JointParams, joint_kernel)
+
+
+class Revolutes(Term):
     """Revolute joints: multiplier forces in the moment residual, constraint rows s g_i, and
     their tangent (multiplier Hessian and coupling blocks)."""
 
     name = "joints"
+    kernel = staticmethod(joint_kernel)
 
     def __init__(self, mesh, model, integrator):
         self.mesh = mesh
+        rv = mesh.revolutes
+        n = len(rv.slot_a)
         # the scale s of the constraint rows: a rotational stiffness of the model
         self.scale = float(np.median(mesh.C[:, 3:].max(axis=1) / mesh.length))
-        self.constraint = np.zeros((len(mesh.revolutes.slot_a), 2))
+        self.params = JointParams(
+            rv.slot_a, rv.slot_b, rv.axis, rv.normals, self.scale, mesh.n_trans,
+            mesh.lambda_offset, np.zeros((n, 2)), np.zeros((n, 2, 2, 3, 3)),
+            np.zeros((n, 2, 3, 2)), np.zeros(mesh.n_dofs))
+        self.constraint = self.params.g
         self.operators = {"constraint": self.coupling}
 
     @property
@@ -116,16 +152,10 @@ class Revolutes:
         return (np.concatenate([x.ravel() for x in rows]),
                 np.concatenate([x.ravel() for x in cols]))
 
-    def add(self, state, t, r, values):
-        res, self.constraint, blocks = constraint_terms(self.mesh, state.qR, state.lam,
-                                                        self.scale)
-        r += res
-        values[...] = np.concatenate(blocks)
-        return 0.0
-
     def coupling(self, state, t):
         """The constraint blocks B, B^T alone (no multiplier Hessian): the acceleration-level
         constraint of the initial accelerations."""
-        _, _, (hess, coupling, transposed) = constraint_terms(self.mesh, state.qR, state.lam,
-                                                              self.scale)
-        return np.concatenate([np.zeros_like(hess), coupling, transposed])
+        p = self.params
+        constraint_blocks(p, state.qR, state.lam)
+        return np.concatenate([np.zeros(p.hess.size), p.coupling.ravel(),
+                               p.coupling.transpose(0, 3, 1, 2).ravel()])

@@ -7,6 +7,7 @@ the node (of the named beam, or the first beam ending at the point); distributed
 integrated by the element's inertia quadrature with the rotations stored at those points.
 """
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,6 +16,7 @@ from numba import njit
 
 from ..mesh import GAUSS_W, GAUSS_XI
 from ..rotations import hat, quat_mul, quat_to_matrix
+from .kernel import Term, register
 from .scatter import scatter_add
 
 _GX = GAUSS_XI.copy()  # frozen into the compiled kernels
@@ -115,21 +117,57 @@ def build_loads(model, mesh, static):
     )
 
 
-class AppliedLoads:
+LoadParams = namedtuple("LoadParams", [
+    "f_ext", "factors",  # Σ_k h_k(t) F_k and the histories h_k(t) of the solve under way
+    "pf_load", "pf_r", "pf_q0", "pf_FM", "pf_dofs", "res_pf", "tan_pf",  # point followers
+    "df_load", "df_elem", "length", "df_FM", "df_dofs", "res_df", "tan_df"])  # distributed
+
+
+@njit(cache=True)
+def load_kernel(p, s, r, values):
+    """−f_ext and the follower loads into r, their load stiffness into values; the scale is
+    |f_ext|."""
+    total = 0.0
+    for i in range(r.size):
+        r[i] -= p.f_ext[i]
+        total += p.f_ext[i] * p.f_ext[i]
+    followers(p, s.qR, s.qI)
+    scatter_add(r, p.pf_dofs, p.res_pf)
+    scatter_add(r, p.df_dofs, p.res_df)
+    n = p.tan_pf.size
+    values[:n] = p.tan_pf.reshape(n)
+    values[n:] = p.tan_df.reshape(p.tan_df.size)
+    return total ** 0.5
+
+
+@njit(cache=True)
+def followers(p, qR, qI):
+    """Residuals and load stiffness of the point and distributed follower loads."""
+    point_follower(qR, p.pf_r, p.pf_q0, p.pf_FM, p.factors[p.pf_load], p.res_pf, p.tan_pf)
+    distributed_follower(qI, p.df_elem, p.length, p.df_FM, p.factors[p.df_load], p.res_df,
+                         p.tan_df)
+
+
+register(LoadParams, load_kernel)
+
+
+class AppliedLoads(Term):
     """Fixed loads (a vector times its history) and follower loads with their load stiffness."""
 
     name = "loads"
+    kernel = staticmethod(load_kernel)
 
     def __init__(self, mesh, model, integrator):
         self.mesh = mesh
         self.set = ls = build_loads(model, mesh, static=model.analysis.type == "static")
         self.edofs = mesh.element_dofs()
-        self.res_pf = np.zeros((len(ls.pf_r), 6))
-        self.tan_pf = np.zeros((len(ls.pf_r), 2, 3, 3))
-        self.res_df = np.zeros((len(ls.df_elem), 12))
-        self.tan_df = np.zeros((len(ls.df_elem), 2, 2, 2, 3, 3))
-        self.pf_dofs = np.concatenate([mesh.dofs_t(ls.pf_t), mesh.dofs_r(ls.pf_r)], axis=1)
-        self.df_dofs = self.edofs[ls.df_elem]
+        self.params = LoadParams(
+            np.zeros(mesh.n_dofs), np.zeros(len(ls.histories)),
+            ls.pf_load, ls.pf_r, ls.pf_q0, ls.pf_FM,
+            np.concatenate([mesh.dofs_t(ls.pf_t), mesh.dofs_r(ls.pf_r)], axis=1),
+            np.zeros((len(ls.pf_r), 6)), np.zeros((len(ls.pf_r), 2, 3, 3)),
+            ls.df_load, ls.df_elem, mesh.length, ls.df_FM, self.edofs[ls.df_elem],
+            np.zeros((len(ls.df_elem), 12)), np.zeros((len(ls.df_elem), 2, 2, 2, 3, 3)))
 
     @property
     def active(self):
@@ -148,39 +186,21 @@ class AppliedLoads:
         return (np.concatenate([x.ravel() for x in rows]),
                 np.concatenate([x.ravel() for x in cols]))
 
-    def _followers(self, state, t):
-        m, ls = self.mesh, self.set
-        scale = ls.factors(t)
-        if len(ls.pf_r):
-            point_follower(state.qR, ls.pf_r, ls.pf_q0, ls.pf_FM, scale[ls.pf_load],
-                           self.res_pf, self.tan_pf)
-        if len(ls.df_elem):
-            distributed_follower(state.qI, ls.df_elem, m.length, ls.df_FM, scale[ls.df_load],
-                                 self.res_df, self.tan_df)
-
-    def add(self, state, t, r, values):
-        ls = self.set
-        f_ext = ls.fixed_vector(t)
-        r -= f_ext
-        self._followers(state, t)
-        if len(ls.pf_r):
-            scatter_add(r, self.pf_dofs, self.res_pf)
-        if len(ls.df_elem):
-            scatter_add(r, self.df_dofs, self.res_df)
-        values[:self.tan_pf.size] = self.tan_pf.ravel()
-        values[self.tan_pf.size:] = self.tan_df.ravel()
-        return float(np.linalg.norm(f_ext))
+    def prepare(self, state, t):
+        """The fixed load vector and the histories at load time t."""
+        p, ls = self.params, self.set
+        p.f_ext[:] = ls.fixed_vector(t)
+        p.factors[:] = ls.factors(t)
 
     def resultant(self, state, t):
         """Resultant of the applied forces at t in the configuration of `state` (theory (7.7):
         fixed forces, and follower forces with the rotations of this configuration)."""
-        m, ls = self.mesh, self.set
-        F = ls.fixed_vector(t)[:3 * m.n_trans].reshape(-1, 3).sum(axis=0)
-        self._followers(state, t)
-        if len(ls.pf_r):
-            F -= self.res_pf[:, :3].sum(axis=0)
-        if len(ls.df_elem):
-            F -= self.res_df[:, [0, 1, 2, 6, 7, 8]].reshape(-1, 2, 3).sum(axis=(0, 1))
+        m, p = self.mesh, self.params
+        self.prepare(state, t)
+        F = p.f_ext[:3 * m.n_trans].reshape(-1, 3).sum(axis=0)
+        followers(p, state.qR, state.qI)
+        F -= p.res_pf[:, :3].sum(axis=0)
+        F -= p.res_df[:, [0, 1, 2, 6, 7, 8]].reshape(-1, 2, 3).sum(axis=(0, 1))
         return F
 
 
