@@ -1,12 +1,18 @@
-"""Fingerprints of every shipped example's results: each time series at five written steps.
+"""Fingerprints of every shipped example's results: each time series at five written steps
+(and, along a beam, at most 101 evenly spread nodes or elements).
 
-Run ``python tests/fingerprint.py`` to (re)write tests/data/fingerprints.npz; test_examples.py
-compares every example run against it, so that a change of the core that changes a result is
-seen. Regenerate only for a change that is meant to change results, and say why in the commit.
+Run ``python tests/fingerprint.py`` to (re)write tests/data/fingerprints.npz, or
+``python tests/fingerprint.py NAME ...`` to (re)write only those examples' entries and keep the
+others; test_examples.py compares every example run against it, so that a change of the core
+that changes a result is seen. Regenerate only for a change that is meant to change results, or
+for a new example, and say why in the commit. The examples in TRUNCATED are fingerprinted, and
+tested, over their first few time steps only.
 """
 
+import re
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 import h5py
@@ -14,10 +20,32 @@ import numpy as np
 
 HERE = Path(__file__).parent
 STORE = HERE / "data" / "fingerprints.npz"
+EXAMPLE_DIR = HERE.parent / "src" / "flexsat" / "examples"
+ALONG_BEAM = 101  # nodes or elements of a beam kept at most, evenly spread
+
+# Examples too large to run to their t_end in the tests (2 cores): the time steps they run.
+TRUNCATED = {
+    "boom-libration": 3,  # of the orbit's 292 steps of its 10^4 elements
+}
+
+
+def model_text(name, text):
+    """The text of example ``name`` as the tests run it: a TRUNCATED example with t_end at the
+    end of its first TRUNCATED[name] time steps, any other unchanged."""
+    if name not in TRUNCATED:
+        return text
+    steps = TRUNCATED[name]
+    t_end = steps * tomllib.loads(text)["analysis"]["dt"]
+    line = f"t_end = {t_end!r}  # {steps} steps: truncated for the tests (tests/fingerprint.py)"
+    text, count = re.subn(r"(?m)^t_end\s*=.*$", line, text)
+    if count != 1:
+        raise ValueError(f"{name}: {count} lines 't_end = ...', not one")
+    return text
 
 
 def fingerprint(path):
-    """{dataset path: values at five evenly spread written steps} of one results file."""
+    """{dataset path: values at five evenly spread written steps} of one results file; a
+    beam's datasets at ALONG_BEAM of its nodes or elements at most."""
     out = {}
     with h5py.File(path, "r") as f:
         nt = len(f["time"])
@@ -26,23 +54,36 @@ def fingerprint(path):
         def visit(name, obj):
             if (isinstance(obj, h5py.Dataset) and not name.startswith("checkpoint")
                     and obj.maxshape and obj.maxshape[0] is None):
-                out[name] = obj[()][steps]
+                values = obj[()][steps]
+                if values.ndim > 2:  # (steps, nodes or elements of a beam, components)
+                    k = values.shape[1]
+                    along = np.unique(np.linspace(0, k - 1, min(k, ALONG_BEAM)).round())
+                    values = values[:, along.astype(int)]
+                out[name] = values
 
         f.visititems(visit)
     return out
 
 
-def main():
-    from flexsat import load_model, simulate
+def main(names=()):
+    from flexsat import loads_model, simulate
     from flexsat.cli import main as cli_main  # noqa: F401  (same entry as the tests)
 
-    examples = Path(__file__).resolve().parents[1] / "src" / "flexsat" / "examples"
+    tomls = sorted(EXAMPLE_DIR.glob("*.toml"))
+    unknown = set(names) - {toml.stem for toml in tomls}
+    if unknown:
+        raise SystemExit(f"no such example: {', '.join(sorted(unknown))}")
     store = {}
+    if names:  # keep every other example's entries as they are
+        with np.load(STORE) as old:
+            store = {k: old[k] for k in old.files if k.split(":", 1)[0] not in names}
     with tempfile.TemporaryDirectory() as tmp:
-        for toml in sorted(examples.glob("*.toml")):
+        for toml in tomls:
             name = toml.stem
+            if names and name not in names:
+                continue
             out = Path(tmp) / f"{name}.h5"
-            simulate(load_model(toml), output=out)
+            simulate(loads_model(model_text(name, toml.read_text())), output=out)
             for key, value in fingerprint(out).items():
                 store[f"{name}:{key}"] = value
             print(name, "done", flush=True)
@@ -52,4 +93,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

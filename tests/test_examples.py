@@ -1,4 +1,5 @@
-"""Every shipped example runs from the command line and produces the v1 results layout."""
+"""Every shipped example runs from the command line and produces the v1 results layout (the
+large examples of fingerprint.TRUNCATED to a shorter end time)."""
 
 import shutil
 import subprocess
@@ -13,7 +14,7 @@ from flexsat import load_model
 from flexsat.cli import main
 from flexsat.mesh import build_mesh
 
-from fingerprint import STORE, fingerprint
+from fingerprint import STORE, TRUNCATED, fingerprint, model_text
 from helpers import EXAMPLES
 
 FINGERPRINTS = np.load(STORE)
@@ -24,12 +25,13 @@ NAMES = sorted(p.name.removesuffix(".toml") for p in EXAMPLES.iterdir()
 
 def test_examples_are_shipped():
     assert {"cantilever-rollup", "bend45"} <= set(NAMES)
+    assert set(TRUNCATED) <= set(NAMES)
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_example_runs_and_writes_the_v1_layout(name, tmp_path):
     model = tmp_path / f"{name}.toml"
-    shutil.copy(EXAMPLES / f"{name}.toml", model)
+    model.write_text(model_text(name, (EXAMPLES / f"{name}.toml").read_text()))
     assert main(["run", str(model), "--quiet"]) == 0
     with h5py.File(tmp_path / f"{name}.h5", "r") as f:  # default: MODEL.h5 beside the model
         a = f.attrs
