@@ -50,6 +50,7 @@ nav:
       - satellite-libration: gallery/satellite-libration.md
       - satellite-libration-dt100: gallery/satellite-libration-dt100.md
       - orbit-transfer: gallery/orbit-transfer.md
+      - boom-libration: gallery/boom-libration.md
   - Reference:
       - Model-file reference: reference.md
       - Model files: model-format.md
