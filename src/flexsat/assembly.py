@@ -8,15 +8,16 @@ Newton iteration adds every term's residual and tangent values; the tangent is t
 """
 
 import numpy as np
-from numba import literal_unroll, njit
+from numba import literal_unroll
 
 from .elements.rod2 import update_configuration
+from .jit import kernel
 from .linear import LinearSolver, SingularTangent  # noqa: F401  (raised by solve)
 from .terms import TERMS
 from .terms.kernel import add_term
 
 
-@njit(cache=True)
+@kernel
 def assemble_terms(params, offsets, s, r, values):
     """Residual r (zeroed first) and tangent values of the terms of `params` (a tuple of their
     named tuples; term k owns values[offsets[k]:offsets[k + 1]]); returns the force scale,
@@ -30,7 +31,7 @@ def assemble_terms(params, offsets, s, r, values):
     return max(scale, np.sqrt(r @ r))
 
 
-@njit(cache=True)
+@kernel
 def apply_update(m, s, delta):
     """The configuration update of a full-length increment (theory §5.5); m: the mesh's
     arrays (:attr:`Equations.update_arrays`)."""
@@ -115,10 +116,13 @@ class Equations:
                                    np.concatenate(cols))
         self.free = self.assembler.free
         self.band = self.assembler.band_arrays()
-        # the round-off floor of the residual: the strains of stiff elements lose ε of the
-        # chord, and their resultants ε C; the residual cannot be trusted below that
-        self.residual_floor = 8 * np.finfo(float).eps * np.sqrt(np.sum(
-            (mesh.C.max(axis=1) * (1.0 + mesh.length)) ** 2))
+        self.stiffest = mesh.C.max(axis=1)  # max_k C_e,k of each element
+
+    def residual_floor(self, state):
+        """The round-off floor of the residual (theory (14.7)): the strains of stiff elements
+        lose ε of the chord, and their resultants ε C."""
+        return 8 * np.finfo(float).eps * float(np.linalg.norm(
+            self.stiffest * (1.0 + self.mesh.length)))
 
     def __getitem__(self, name):
         return self.terms[name]

@@ -16,44 +16,59 @@ the inertia points (two Gauss points per element and the concentrated masses).
 """
 
 import numpy as np
-from numba import njit
+
+from .jit import kernel
 
 TAYLOR2, EXACT, FULL = 0, 1, 2  # tidal expansion, tidal exact (Battin), full point law
 
 
-@njit(cache=True)
+@kernel
 def battin_f(q):
     """f(q) = 1 − (1 + q)^(−3/2) without cancellation (theory (11.8))."""
     s = (1.0 + q) ** 1.5
     return q * (3.0 + 3.0 * q + q * q) / (s * (1.0 + s))
 
 
-@njit(cache=True)
+@kernel
 def gravity_forces(x, Z, mu, mass, law, force, stiffness):
     """Gravity force on each point (force (n, 3)) and its load stiffness −∂f/∂x
     (stiffness (n, 3, 3)); returns the potential energy −Σ m μ/|Z + x| (theory (11.12))."""
     R = np.sqrt(Z @ Z)
+    p = Z / R if R > 0.0 else np.zeros(3)
     potential = 0.0
-    eye = np.eye(3)
+    r = np.empty(3)
     for k in range(x.shape[0]):
         xk = x[k]
-        r = Z + xk
+        for i in range(3):
+            r[i] = Z[i] + xk[i]
         rn = np.sqrt(r @ r)
         potential -= mass[k] * mu / rn
         if law == TAYLOR2:
-            p = Z / R
             px = p @ xk
+            xx = xk @ xk
             c = mass[k] * mu / R**3
-            force[k] = -c * (xk - 3.0 * px * p + (7.5 * px * px * p - 1.5 * (xk @ xk) * p
-                                                  - 3.0 * px * xk) / R)  # theory (11.4)
-            H = (1.0 - 3.0 * px / R) * eye - 3.0 * np.outer(p, p) + (3.0 / R) * (
-                5.0 * px * np.outer(p, p) - np.outer(p, xk) - np.outer(xk, p))  # theory (11.6)
-            stiffness[k] = c * H
+            for i in range(3):  # theory (11.4)
+                force[k, i] = -c * (xk[i] - 3.0 * px * p[i] + (7.5 * px * px * p[i]
+                                    - 1.5 * xx * p[i] - 3.0 * px * xk[i]) / R)
+                for j in range(3):  # c H, theory (11.6)
+                    H = (3.0 / R) * (5.0 * px * p[i] * p[j] - p[i] * xk[j] - xk[i] * p[j]) \
+                        - 3.0 * p[i] * p[j]
+                    if i == j:
+                        H += 1.0 - 3.0 * px / R
+                    stiffness[k, i, j] = c * H
         else:
             if law == EXACT:
                 q = xk @ (xk + 2.0 * Z) / (R * R)
-                force[k] = mass[k] * mu / R**3 * (battin_f(q) * r - xk)
+                f = battin_f(q)
+                for i in range(3):
+                    force[k, i] = mass[k] * mu / R**3 * (f * r[i] - xk[i])
             else:
-                force[k] = -mass[k] * mu * r / rn**3
-            stiffness[k] = mass[k] * mu * (eye / rn**3 - 3.0 * np.outer(r, r) / rn**5)
+                for i in range(3):
+                    force[k, i] = -mass[k] * mu * r[i] / rn**3
+            for i in range(3):
+                for j in range(3):
+                    K = -3.0 * r[i] * r[j] / rn**5
+                    if i == j:
+                        K += 1.0 / rn**3
+                    stiffness[k, i, j] = mass[k] * mu * K
     return potential

@@ -17,9 +17,10 @@ a zero diagonal (revolute joints: a saddle point), so both methods pivot by rows
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.sparse.linalg import splu
+
+from .jit import kernel
 
 # The band is chosen while its work per column, kl (kl + ku) multiply-adds, stays below this.
 # Measured against SuperLU (benchmarks/linear_solvers.py, factor + solve, two runs): 3.7-7.2x
@@ -32,7 +33,7 @@ class SingularTangent(RuntimeError):
     """The tangent could not be factorized (a mechanism, or a lost step)."""
 
 
-@njit(cache=True)
+@kernel
 def scatter_band(values, position, ab):
     """Zero the band storage ab and add each pattern value at its flat index (values at
     repeated (row, column) entries are summed)."""
@@ -42,7 +43,7 @@ def scatter_band(values, position, ab):
         flat[position[k]] += values[k]
 
 
-@njit(cache=True)
+@kernel
 def band_factor(ab, kl, ku, ipiv):
     """LU factorization with partial pivoting of a band matrix, in place (LAPACK dgbtf2).
 
@@ -84,7 +85,7 @@ def band_factor(ab, kl, ku, ipiv):
     return 0
 
 
-@njit(cache=True)
+@kernel
 def band_solve(ab, kl, ku, ipiv, b):
     """Solve A x = b in place (b becomes x) with the factors of :func:`band_factor`."""
     n, w = ab.shape

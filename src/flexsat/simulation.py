@@ -37,6 +37,7 @@ class Simulation:
         self.integrator = make_integrator(a)
         self.equations = Equations(self.mesh, self.model, self.integrator)
         self.state = State.reference(self.mesh)
+        self.saved = self.state.copy()  # the start of a sub-step, for cut-back
         if a.type == "static":
             self.solver = StaticSolver(self.equations, self.state, a)
         else:
@@ -76,7 +77,7 @@ class Simulation:
 
     def _advance(self):
         t0, t1 = self.grid[self.k], self.grid[self.k + 1]
-        result = interval(self.state, t0, t1, self.solver.advance)
+        result = interval(self.state, t0, t1, self.solver.advance, self.saved)
         self.k += 1
         self._output(result)
         return result

@@ -10,6 +10,7 @@ file is ``to_dict()``, and ``from_dict()`` restores it exactly.
 
 from collections import namedtuple
 from dataclasses import dataclass, fields
+from functools import cached_property
 
 import numpy as np
 
@@ -77,8 +78,17 @@ class State:
     CONFIGURATION = ("d", "qR", "qP", "KP", "qI", "lam")
 
     def arrays(self):
-        """The State's arrays (not copies) as one named tuple, for compiled kernels."""
+        """The State's arrays (not copies) as one named tuple, for compiled kernels. Every
+        change of a State is in place: its arrays are never rebound."""
+        return self._arrays
+
+    @cached_property
+    def _arrays(self):
         return StateArrays(*(getattr(self, k) for k in ARRAYS))
+
+    @cached_property
+    def _nonempty(self):
+        return {k: getattr(self, k) for k in ARRAYS if getattr(self, k).size}
 
     def configuration(self):
         """A copy of the trial configuration (to restore after a finite-difference probe)."""
@@ -91,9 +101,10 @@ class State:
     def to_dict(self, copy=True):
         """Every non-empty field as an array (scalars as 0-d arrays): the checkpoint. Without
         `copy`, the arrays are the State's own (for a writer that copies them at once)."""
-        as_array = np.array if copy else np.asarray
-        out = {f.name: as_array(getattr(self, f.name)) for f in fields(self)}
-        return {k: v for k, v in out.items() if v.size}
+        out = {k: v.copy() for k, v in self._nonempty.items()} if copy else dict(self._nonempty)
+        for k in SCALARS:
+            out[k] = np.array(getattr(self, k))
+        return out
 
     def load(self, data):
         """Take the values of a checkpoint (fields left out of it are empty arrays)."""
@@ -115,9 +126,14 @@ class State:
 
     def assign(self, other):
         """Take every value of `other` (same shapes), keeping this object's arrays."""
-        for f in fields(self):
-            value = getattr(other, f.name)
+        for mine, theirs in zip(self._arrays, other._arrays):
+            np.copyto(mine, theirs)
+        for k in SCALARS:
+            value = getattr(other, k)
             if isinstance(value, np.ndarray):
-                getattr(self, f.name)[...] = value
+                getattr(self, k)[...] = value
             else:
-                setattr(self, f.name, value)
+                setattr(self, k, value)
+
+
+SCALARS = tuple(f.name for f in fields(State) if f.name not in ARRAYS)

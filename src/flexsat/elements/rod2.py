@@ -13,9 +13,9 @@ small scratch arrays allocated once per call: nothing is allocated inside the el
 """
 
 import numpy as np
-from numba import njit
 from numpy.polynomial.legendre import leggauss
 
+from ..jit import kernel
 from ..rotations import hat_into, quat_to_matrix_into, rotate_quat_inplace, tangent_transpose_apply
 
 NODES = 2  # linear shape functions N_1 = 1 − ξ, N_2 = ξ on ξ ∈ [0, 1]
@@ -28,7 +28,7 @@ INERTIA_RULE = (0.5 * (leggauss(2)[0] + 1.0), 0.5 * leggauss(2)[1])
 _N_MID = 0.5
 
 
-@njit(cache=True)
+@kernel
 def element_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, res, tan, strain, stress):
     """Internal force P_I (theory (5.8)), tangent S + G (theory (6.3), (6.4)) per element.
 
@@ -52,7 +52,7 @@ def element_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, res, tan, strai
     return energy
 
 
-@njit(cache=True)
+@kernel
 def midpoint_strains(e, d, qP, KP, conn_t, length, gamma0, kappa0, Lam, dphi, strain):
     """Λ_P, φ' and the material strains (Γ − Γ0, K − K0) of element e at its stiffness point,
     Γ = Λ^T φ' − E3, K = K_P (theory (5.6)); into Lam, dphi, strain (6,)."""
@@ -70,7 +70,7 @@ def midpoint_strains(e, d, qP, KP, conn_t, length, gamma0, kappa0, Lam, dphi, st
         strain[3 + k] = KP[e, k] - kappa0[e, k]
 
 
-@njit(cache=True)
+@kernel
 def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
     """Nodal forces L_e B^T [n; m] of material resultants S = (N, M) at the stiffness point and
     their tangent for resultants whose material stiffness is diag(Cm): S + G (theory (6.3),
@@ -158,7 +158,7 @@ def resultant_forces(Le, Lam, dphi, S, Cm, res, tan, work):
                                                  + w_nn * D[i, j])
 
 
-@njit(cache=True)
+@kernel
 def update_configuration(delta, n_trans, d, qR, qP, KP, qI, conn_r, length, ip_slot_r, ip_N):
     """Newton update on the manifold (theory (5.10)–(5.12)).
 

@@ -14,8 +14,8 @@ rotation slots carry the same kinematics for output.
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
+from ..jit import kernel
 from ..rotations import (hat_into, matmul3, quat_conj, quat_log, quat_mul, quat_to_matrix_into,
                          quats_to_matrices, tangent_inv_into)
 from ..terms.kernel import Term, add_scaled, register
@@ -30,7 +30,7 @@ def generalized_alpha(rho_inf):
     return alpha_m, alpha_f, 0.25 * (gamma + 0.5) ** 2, gamma
 
 
-@njit(cache=True)
+@kernel
 def material_kinematics(qn, q, Wn, an, h, beta, gamma, W, a):
     """Closed forms (theory (8.5)): Θ = log(Λ_n^T Λ), a = (Θ − hW_n − h²(½−β)a_n)/(βh²),
     W = W_n + h[(1−γ)a_n + γa], for each point. Returns the largest |Θ|."""
@@ -43,7 +43,7 @@ def material_kinematics(qn, q, Wn, an, h, beta, gamma, W, a):
     return largest
 
 
-@njit(cache=True)
+@kernel
 def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, slot_r, N, weight,
                    rhoA, J, n_trans, coefficients, r, values, acc_node):
     """Inertia residual and tangent of every inertia point, into r (all DOFs) and values
@@ -154,6 +154,39 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
     return largest
 
 
+@kernel
+def commit_step(s, coefficients):
+    """The converged trial becomes the state at t_{n+1}: nodal v, a, A from the closed forms
+    (theory (8.5)) at the nodes, W, a, A at the inertia points and the rotation slots."""
+    h, beta, gamma, alpha_m, alpha_f = coefficients
+    bh2 = beta * h * h
+    for k in range(s.d.shape[0]):
+        for i in range(3):
+            a = (s.d[k, i] - s.d_n[k, i] - h * s.v[k, i] - h * h * (0.5 - beta) * s.a[k, i]) / bh2
+            s.v[k, i] += h * ((1.0 - gamma) * s.a[k, i] + gamma * a)
+            s.acc[k, i] = ((1.0 - alpha_m) * a + alpha_m * s.a[k, i]
+                           - alpha_f * s.acc[k, i]) / (1.0 - alpha_f)
+            s.a[k, i] = a
+            s.d_n[k, i] = s.d[k, i]
+    commit_rotations(s.qI_n, s.qI, s.WI, s.aI, s.AI, coefficients)
+    commit_rotations(s.qR_n, s.qR, s.WR, s.aR, s.AR, coefficients)
+
+
+@kernel
+def commit_rotations(qn, q, W, a, A, coefficients):
+    """Material W, a, A of converged rotations q from those at q_n; then q_n ← q."""
+    h, beta, gamma, alpha_m, alpha_f = coefficients
+    W_new, a_new = np.empty_like(W), np.empty_like(a)
+    material_kinematics(qn, q, W, a, h, beta, gamma, W_new, a_new)
+    for p in range(q.shape[0]):
+        for i in range(3):
+            A[p, i] = ((1.0 - alpha_m) * a_new[p, i] + alpha_m * a[p, i]
+                       - alpha_f * A[p, i]) / (1.0 - alpha_f)
+        qn[p] = q[p]
+    W[...] = W_new
+    a[...] = a_new
+
+
 class Newmark:
     """The Newmark family on R³ × SO(3) (theory §8.1) and its generalized-α extension
     (theory §8.3): the closed forms that recover velocities and accelerations from the trial
@@ -189,11 +222,6 @@ class Newmark:
     def begin(self, h):
         self.h = h
 
-    def acceleration(self, a, a_n, acc_n):
-        """True acceleration from the scheme variable: ((1−α_m)a + α_m a_n − α_f A_n)/(1−α_f)."""
-        am, af = self.alpha_m, self.alpha_f
-        return ((1 - am) * a + am * a_n - af * acc_n) / (1 - af)
-
     @property
     def c_acc(self):
         """∂A_{n+1}/∂Θ: (1−α_m)/((1−α_f) β h²)."""
@@ -215,19 +243,7 @@ class Newmark:
 
     def commit(self, state):
         """Accept the converged trial as the state at t_{n+1}."""
-        h, b, g = self.h, self.beta, self.gamma
-        s = state
-        a, v = self.rates(s.d, s.d_n, s.v, s.a)
-        s.acc[...] = self.acceleration(a, s.a, s.acc)
-        s.d_n[...], s.v[...], s.a[...] = s.d, v, a
-        W, aI = np.empty_like(s.WI), np.empty_like(s.aI)
-        material_kinematics(s.qI_n, s.qI, s.WI, s.aI, h, b, g, W, aI)
-        s.AI[...] = self.acceleration(aI, s.aI, s.AI)
-        s.qI_n[...], s.WI[...], s.aI[...] = s.qI, W, aI
-        WR, aR = np.empty_like(s.WR), np.empty_like(s.aR)
-        material_kinematics(s.qR_n, s.qR, s.WR, s.aR, h, b, g, WR, aR)
-        s.AR[...] = self.acceleration(aR, s.aR, s.AR)
-        s.qR_n[...], s.WR[...], s.aR[...] = s.qR, WR, aR
+        commit_step(state.arrays(), self.coefficients)
 
     def set_initial_accelerations(self, state, mesh, a, alpha):
         """Nodal a and spatial α (per rotation slot) → the stored accelerations; the scheme
@@ -247,7 +263,7 @@ InertiaParams = namedtuple("InertiaParams", [
     "acc_node", "part"])  # scratch
 
 
-@njit(cache=True)
+@kernel
 def inertia_kernel(p, s, r, values):
     """Inertia residual and tangent values; nothing while no step is under way."""
     if p.coefficients[0] == 0.0:

@@ -8,7 +8,7 @@ from ..errors import SolverError
 from ..farfield import FloatingFrame, InertialFrame
 from ..rotations import quats_to_matrices
 from .newton import NewtonResult, newton
-from .predictor import record_rotation, rigid_predictor
+from .predictor import record_rotation
 
 REPOSITION_TOLERANCE = 1e-3  # of the structure's size: |r| beyond this re-centres the frame
 
@@ -110,9 +110,8 @@ class DynamicSolver:
         ig.begin(h)
         s.frame_acceleration[...] = self.frame.step(s, t0, h, self.resultant)
         q_before = s.qR.copy()
-        if self.free_flying:
-            rigid_predictor(self.equations, s, ig, t0 + h)
-        result = newton(self.equations, s, t0 + h, a.tolerance, a.max_iterations, ig)
+        result = newton(self.equations, s, t0 + h, a.tolerance, a.max_iterations, ig,
+                        predictor=self.free_flying)
         for term in self.equations.terms.values():
             if hasattr(term, "commit"):
                 term.commit(s)

@@ -8,11 +8,12 @@ from Python around the same compiled assembly and update. Both stop by :func:`st
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from ..assembly import SingularTangent, apply_update, assemble_terms
 from ..errors import SolverError
+from ..jit import kernel
 from ..linear import band_factor, band_solve
+from .predictor import ITERATIONS, predict_rigid_motion, rigid_predictor
 
 ROUNDOFF_INCREMENT = 1.0e-12  # relative: a Newton increment this small is at round-off
 ROUNDOFF_RESIDUAL = 1.0e-13  # relative to the force scale: a residual at round-off
@@ -28,7 +29,7 @@ class NewtonResult:
     history: list = field(default_factory=list)
 
 
-@njit(cache=True)
+@kernel
 def stop(history, it, force_scale, step, tol, floor, position_scale):
     """Converged: ‖P‖ ≤ tol ‖P⁽⁰⁾‖, or the residual at round-off of the force scale (or
     below the floor), or the increment at round-off while ‖P‖ stopped falling."""
@@ -39,7 +40,7 @@ def stop(history, it, force_scale, step, tol, floor, position_scale):
         norm >= 0.5 * history[it - 1]
 
 
-@njit(cache=True)
+@kernel
 def free_norm(r, free):
     total = 0.0
     for i in free:
@@ -47,7 +48,7 @@ def free_norm(r, free):
     return np.sqrt(total)
 
 
-@njit(cache=True)
+@kernel
 def worst_dof(r, free):
     """The free DOF with the largest |residual| (the first non-finite one if any)."""
     worst, big = free[0], -1.0
@@ -59,13 +60,15 @@ def worst_dof(r, free):
     return worst
 
 
-@njit(cache=True)
-def newton_band(params, offsets, s, mesh, band, tol, floor, max_iterations, largest, history,
-                r, values, delta):
-    """Newton's method with the band LU, compiled; band: (free DOFs, free DOFs in the band's
+@kernel
+def newton_band(params, offsets, s, mesh, predictor, band, tol, floor, max_iterations, largest,
+                history, r, values, delta):
+    """Newton's method with the band LU, compiled, from the predicted start (predictor: the
+    tuple of :func:`.predictor.rigid_predictor`); band: (free DOFs, free DOFs in the band's
     order, index of each kept tangent value, its flat position in ab, ab, kl, ku, ipiv).
     largest: [|Θ|] of the inertia term, checked only if it has size 1. Returns (status,
     iterations, worst DOF)."""
+    predict_rigid_motion(params, offsets, s, mesh, predictor)
     free, free_perm, kept, position, ab, kl, ku, ipiv = band
     flat = ab.reshape(ab.size)
     b = np.empty(free_perm.size)
@@ -100,10 +103,12 @@ def newton_band(params, offsets, s, mesh, band, tol, floor, max_iterations, larg
     return NOT_CONVERGED, max_iterations, worst
 
 
-def newton(equations, state, t, tol, max_iterations, integrator=None):
-    """Newton's method at load time t (stopping rules: :func:`stop`); raises SolverError."""
+def newton(equations, state, t, tol, max_iterations, integrator=None, predictor=False):
+    """Newton's method at load time t (stopping rules: :func:`stop`), with `predictor` from
+    the rigid-motion prediction of the step under way (theory §14.2); raises SolverError."""
     eq = equations
     eq.prepare(state, t)
+    stage = rigid_predictor(eq, state, integrator, ITERATIONS if predictor else 0)
     history = np.zeros(max_iterations + 1)
     largest = np.zeros(1 if integrator is not None else 0)
     if integrator is not None:
@@ -111,9 +116,10 @@ def newton(equations, state, t, tol, max_iterations, integrator=None):
     args = (eq.params, eq.offsets, state.arrays(), eq.update_arrays)
     r, values, delta = np.empty(eq.mesh.n_dofs), np.empty(eq.n_values), np.empty(eq.mesh.n_dofs)
     if eq.band is not None:
-        status, it, worst = newton_band(*args, eq.band, tol, eq.residual_floor, max_iterations,
-                                        largest, history, r, values, delta)
+        status, it, worst = newton_band(*args, stage, eq.band, tol, eq.residual_floor(state),
+                                        max_iterations, largest, history, r, values, delta)
     else:
+        predict_rigid_motion(*args, stage)
         status, it, worst = newton_python(eq, *args, tol, max_iterations, largest, history, r,
                                           values, delta)
     history = history[:it + 1].tolist()
@@ -142,13 +148,14 @@ def newton_python(eq, params, offsets, s, mesh, tol, max_iterations, largest, hi
     """:func:`newton_band`'s iterations driven from Python, for the sparse (SuperLU) solver."""
     free = eq.free
     position_scale = max(1.0, float(np.abs(s.d).max()))
+    floor = eq.residual_floor(s)
     step, worst = np.inf, free[0]
     for it in range(max_iterations + 1):
         force_scale = assemble_terms(params, offsets, s, r, values)
         history[it] = free_norm(r, free)
         if not np.isfinite(history[it]):
             return NOT_FINITE, it, worst_dof(r, free)
-        if stop(history, it, force_scale, step, tol, eq.residual_floor, position_scale):
+        if stop(history, it, force_scale, step, tol, floor, position_scale):
             return CONVERGED, it, worst
         if it == max_iterations:
             break

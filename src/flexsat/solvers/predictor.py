@@ -12,28 +12,35 @@ each projected iteration costs one assembly and a 6 × 6 solve.
 """
 
 import numpy as np
-from numba import njit
 
 from ..assembly import apply_update, assemble_terms
+from ..jit import kernel
 from ..rotations import expm, quat_conj, quat_log, quat_mul, quat_to_matrix
 
 
-def rigid_predictor(equations, state, integrator, t, iterations=3):
-    """Move `state` (at t_n) rigidly to the predicted start of the step to t."""
-    eq, a = equations, equations.assembler
-    eq.prepare(state, t)
-    n = eq.mesh.n_dofs
-    predict_rigid_motion(eq.params, eq.offsets, state.arrays(), eq.update_arrays, a.free,
-                         a.kept, a.free_rows, a.free_cols, eq.mesh.lumped_mass(), integrator.h,
-                         integrator.beta, state.rotation_history, state.rotation_count,
-                         iterations, np.empty(n), np.empty(eq.n_values), np.empty(n))
+ITERATIONS = 1  # Newton iterations on the rigid modes (theory (14.5))
 
 
-@njit(cache=True)
-def predict_rigid_motion(params, offsets, s, mesh, free, kept, rows, cols, mass, h, beta,
-                         history, count, iterations, r, values, delta):
-    """The predictor, compiled: the extrapolated rigid motion, then `iterations` Newton
-    iterations on the rigid modes (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄), x = d − centre of mass."""
+def rigid_predictor(equations, state, integrator, iterations=ITERATIONS):
+    """The arguments of :func:`predict_rigid_motion` after `equations` and `state` for the
+    step under way; with iterations = 0, none (a structure with supports)."""
+    a = equations.assembler
+    n = equations.mesh.n_dofs
+    h, beta = (integrator.h, integrator.beta) if iterations else (0.0, 0.0)
+    return (iterations, a.free, a.kept, a.free_rows, a.free_cols, equations.mesh.lumped_mass(),
+            h, beta, state.rotation_history, state.rotation_count, np.empty(n),
+            np.empty(equations.n_values), np.empty(n))
+
+
+@kernel
+def predict_rigid_motion(params, offsets, s, mesh, predictor):
+    """Move the state at t_n rigidly to the predicted start of the step: the extrapolated
+    rigid motion, then Newton iterations on the rigid modes (Δc, θ̄) ↦ (Δc + θ̄ × x, θ̄),
+    x = d − centre of mass. predictor: the tuple of :func:`rigid_predictor`."""
+    iterations, free, kept, rows, cols, mass, h, beta, history, count, r, values, delta = \
+        predictor
+    if iterations == 0:
+        return
     total = mass.sum()
     if count == 2:
         theta = 2.0 * history[1] - history[0]
@@ -74,7 +81,7 @@ def predict_rigid_motion(params, offsets, s, mesh, free, kept, rows, cols, mass,
         move_rigidly(mesh, s, mass, y[:3], y[3:], delta)
 
 
-@njit(cache=True)
+@kernel
 def move_rigidly(mesh, s, mass, shift, theta, delta):
     """Translate by `shift` and turn by exp[θ^] about the centre of mass: every rotation by the
     uniform increment θ (K_P unchanged), every position exactly."""
@@ -93,17 +100,17 @@ def move_rigidly(mesh, s, mass, shift, theta, delta):
 
 def record_rotation(state, q_before):
     """Store the mean spatial rotation increment of the slots over the step just taken."""
-    inc = rotation_increments(state.qR, q_before)
-    if state.rotation_count == 2:
-        state.rotation_history[0] = state.rotation_history[1]
-    state.rotation_history[min(state.rotation_count, 1)] = inc.mean(axis=0)
+    record_mean_increment(state.qR, q_before, state.rotation_history, state.rotation_count)
     state.rotation_count = min(state.rotation_count + 1, 2)
 
 
-@njit(cache=True)
-def rotation_increments(q, q_before):
-    """Spatial rotation vectors log(q ∘ q_before⁻¹) of each slot, (n, 3)."""
-    out = np.empty((q.shape[0], 3))
+@kernel
+def record_mean_increment(q, q_before, history, count):
+    """The mean of the spatial rotation vectors log(q ∘ q_before⁻¹) of the slots into
+    history[min(count, 1)], the older entry first shifted out when count = 2."""
+    if count == 2:
+        history[0] = history[1]
+    mean = np.zeros(3)
     for k in range(q.shape[0]):
-        out[k] = quat_log(quat_mul(q[k], quat_conj(q_before[k])))
-    return out
+        mean += quat_log(quat_mul(q[k], quat_conj(q_before[k])))
+    history[min(count, 1)] = mean / q.shape[0]

@@ -18,16 +18,17 @@ def time_grid(analysis):
     return np.append(np.arange(n) * analysis.dt, analysis.t_end)
 
 
-def interval(state, t0, t1, advance):
+def interval(state, t0, t1, advance, saved):
     """Advance the state from grid time t0 to t1 in sub-steps: halve a step whose Newton fails,
     grow it back (×2, up to the grid step) after an easy one. `advance(t, h)` takes one step
-    and returns its NewtonResult; the interval's result sums the iterations of its sub-steps."""
+    and returns its NewtonResult; the interval's result sums the iterations of its sub-steps.
+    `saved`, a State of the same mesh, holds the start of each sub-step."""
     full = t1 - t0
     h = min(state.step, full) if state.step else full
     t, cuts, iterations = t0, 0, 0
     while t < t1 - 1e-12 * full:
         step = min(h, t1 - t)
-        saved = state.copy()
+        saved.assign(state)
         try:
             result = advance(t, step)
         except SolverError as exc:

@@ -11,8 +11,8 @@ the elastic kernel with other resultants and another material stiffness.
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
+from ..jit import kernel
 from ..elements.rod2 import midpoint_strains, resultant_forces
 from .kernel import Term, add_scaled, register
 from .scatter import scatter_add
@@ -25,7 +25,7 @@ DampingParams = namedtuple("DampingParams", [
     "strain", "rate", "res", "tan", "part"])  # scratch
 
 
-@njit(cache=True)
+@kernel
 def damping_kernel(p, s, r, values):
     """Damping forces of the trial strain rates into r, their tangent into values; nothing
     while no step is under way (the initial state moves rigidly, undamped)."""
@@ -107,7 +107,7 @@ class MaterialDamping(Term):
         state.strain_n[...], state.strain_rate[...], state.strain_a[...] = self.strain, rate, a
 
 
-@njit(cache=True)
+@kernel
 def strains(d, qP, KP, conn_t, length, gamma0, kappa0, out):
     """Material strains of every element at its stiffness point, into out (ne, 6)."""
     Lam = np.empty((3, 3))
@@ -116,7 +116,7 @@ def strains(d, qP, KP, conn_t, length, gamma0, kappa0, out):
         midpoint_strains(e, d, qP, KP, conn_t, length, gamma0, kappa0, Lam, dphi, out[e])
 
 
-@njit(cache=True)
+@kernel
 def damping_forces(d, qP, KP, conn_t, length, gamma0, kappa0, C, c, rate, c_vel, res, tan,
                    strain):
     """Forces of the damping resultants c C ε̇ and their tangent: material stiffness c_vel c C

@@ -3,8 +3,8 @@
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
+from ..jit import kernel
 from ..elements.rod2 import element_forces
 from .kernel import Term, add_scaled, register
 from .scatter import scatter_add
@@ -14,7 +14,7 @@ ElasticParams = namedtuple("ElasticParams", [
     "res", "strain", "stress", "energy", "internal"])  # outputs and scratch
 
 
-@njit(cache=True)
+@kernel
 def elastic_kernel(p, s, r, values):
     """Internal force of every element into r, its tangent S + G into values."""
     ne = p.length.shape[0]

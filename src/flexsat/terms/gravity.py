@@ -3,8 +3,8 @@
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
+from ..jit import kernel
 from ..gravity import EXACT, FULL, TAYLOR2, gravity_forces
 from .kernel import Term, register
 
@@ -13,7 +13,7 @@ GravityParams = namedtuple("GravityParams", [
     "x", "force", "stiffness", "potential", "part"])  # scratch and outputs
 
 
-@njit(cache=True)
+@kernel
 def gravity_kernel(p, s, r, values):
     """Residual −Σ N_I f_g at the inertia points and the load stiffness N_I N_J K_g
     (theory (11.2)), into values as blocks (n, 2, 2, 3, 3)."""

@@ -13,8 +13,8 @@ blocks s λ_i hat(p_b) hat(e_a) (aa), −s λ_i hat(e_a) hat(p_b) (ab), and thei
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
+from ..jit import kernel
 from ..rotations import hat_into, quat_to_matrix_into
 from .kernel import Term, register
 
@@ -35,7 +35,7 @@ def pattern(mesh):
     return rows, cols
 
 
-@njit(cache=True)
+@kernel
 def revolute_forces(qR, slot_a, slot_b, axis, normals, lam, scale, n_trans, r, g, hess,
                     coupling):
     """Per joint k and constraint i: g = e_a·p_b, c = e_a × p_b with e_a = R_a e, p_b = R_b p_i;
@@ -86,7 +86,7 @@ JointParams = namedtuple("JointParams", [
     "g", "hess", "coupling", "part"])  # outputs and scratch
 
 
-@njit(cache=True)
+@kernel
 def joint_kernel(p, s, r, values):
     """Multiplier moments and constraint rows s g_i into r; the tangent blocks (θθ, θλ, λθ),
     in the order of :func:`pattern`, into values."""
@@ -109,7 +109,7 @@ def joint_kernel(p, s, r, values):
     return 0.0
 
 
-@njit(cache=True)
+@kernel
 def constraint_blocks(p, qR, lam):
     """The multiplier moments (into p.part), g and the θθ and θλ blocks of every joint."""
     p.part[:] = 0.0

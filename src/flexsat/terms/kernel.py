@@ -9,9 +9,10 @@ given, so that one compiled loop over a tuple of params adds every term of a mod
 Python between them (``assembly.assemble_terms``).
 """
 
-from numba import njit
 from numba.core import types
 from numba.extending import overload
+
+from ..jit import kernel
 
 
 def add_term(params, s, r, values):
@@ -44,7 +45,7 @@ class Term:
         return self.kernel(self.params, state.arrays(), r, values)
 
 
-@njit(cache=True)
+@kernel
 def add_scaled(r, part):
     """r += part; the Euclidean norm of part (a term's force scale)."""
     total = 0.0

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 
+from ..jit import kernel
 from ..mesh import GAUSS_W, GAUSS_XI
 from ..rotations import hat, quat_mul, quat_to_matrix
 from .kernel import Term, register
@@ -123,7 +123,7 @@ LoadParams = namedtuple("LoadParams", [
     "df_load", "df_elem", "length", "df_FM", "df_dofs", "res_df", "tan_df"])  # distributed
 
 
-@njit(cache=True)
+@kernel
 def load_kernel(p, s, r, values):
     """−f_ext and the follower loads into r, their load stiffness into values; the scale is
     |f_ext|."""
@@ -140,7 +140,7 @@ def load_kernel(p, s, r, values):
     return total ** 0.5
 
 
-@njit(cache=True)
+@kernel
 def followers(p, qR, qI):
     """Residuals and load stiffness of the point and distributed follower loads."""
     point_follower(qR, p.pf_r, p.pf_q0, p.pf_FM, p.factors[p.pf_load], p.res_pf, p.tan_pf)
@@ -204,7 +204,7 @@ class AppliedLoads(Term):
         return F
 
 
-@njit(cache=True)
+@kernel
 def point_follower(qR, slot_r, q0, FM, scale, res, tan):
     """Point follower force/moment at nodes: residual −Λ(F, M), load stiffness
     +hat(ΛF) in (u, θ) and +hat(ΛM) in (θ, θ) (theory (7.3)). res (n, 6); tan (n, 2, 3, 3)."""
@@ -218,7 +218,7 @@ def point_follower(qR, slot_r, q0, FM, scale, res, tan):
         tan[k, 1] = hat(m)
 
 
-@njit(cache=True)
+@kernel
 def distributed_follower(qI, elem, length, FM, scale, res, tan):
     """Distributed follower loads by the element's inertia quadrature with the rotations of
     its points (inertia points g·e + k of element e).

@@ -1,9 +1,9 @@
 """Adding element- or point-wise vectors into the global residual (compiled)."""
 
-from numba import njit
+from ..jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def scatter_add(r, dofs, values):
     """r[dofs] += values for flat index and value arrays of equal size (repeated DOFs add)."""
     for k in range(dofs.size):
