@@ -146,22 +146,27 @@ def test_libration_follows_the_rigid_rod_equation():
 
 def test_trapezoidal_rule_loses_the_stiff_satellite():
     """Newmark's trapezoidal rule (β = ¼, γ = ½) keeps λ(t) to 0.06° for an orbit, then the
-    unresolved axial mode (h ω ≈ 2000) grows until Newton fails (near 8500 s; theory §17.2);
-    generalized-α (ρ∞ = 0.9) damps it (previous test)."""
-    angles, times = [], []
+    unresolved axial mode (h ω ≈ 2000) grows (theory §17.2): by orders of magnitude in the
+    second orbit, until Newton fails near 8500 s or the strain energy is millions of times its
+    first orbit's (which of the two depends on round-off); generalized-α (ρ∞ = 0.9) damps it
+    (previous test)."""
+    angles, times, energy = [], [], []
 
     def keep(sim, result):
         times.append(sim.time)
         angles.append(libration_angle(sim))
+        energy.append(sim.equations["elastic"].energy)
 
-    with pytest.raises(SolverError):
+    try:
         Simulation(satellite(t_end=11660.0, integrator="newmark"), hooks=[keep]).run()
-    times = np.array(times)
+    except SolverError:
+        assert 5830.0 < times[-1] < 11660.0
+    times, energy = np.array(times), np.array(energy)
     one_orbit = times <= 5830.0
     ode = libration_ode(times[-1])
     assert np.degrees(np.abs(np.array(angles)[one_orbit] - ode.sol(times[one_orbit])[0])).max() \
         < 0.1
-    assert 5830.0 < times[-1] < 11660.0
+    assert energy[~one_orbit].max() > 1e3 * energy[one_orbit].max()
 
 
 def test_zero_initial_accelerations_are_less_accurate():
