@@ -80,13 +80,14 @@ class Assembler:
 
     def band_arrays(self):
         """What the compiled Newton solve needs of the band solver: (free DOFs, free DOFs in
-        the band's order, index of each kept value, its flat place in ab, ab, kl, ku, ipiv);
-        None with SuperLU."""
+        the band's order, the flat place in ab of each value (−1: not in the free-free
+        tangent), ab, kl, ku, ipiv); None with SuperLU."""
         ls = self.linear
         if ls.method != "band":
             return None
-        return (self.free, self.free[ls.perm], self.kept, ls.position, ls.ab, ls.kl, ls.ku,
-                ls.ipiv)
+        place = np.full(len(self.keep), -1, np.int64)
+        place[self.kept] = ls.position
+        return self.free, self.free[ls.perm], place, ls.ab, ls.kl, ls.ku, ls.ipiv
 
 
 class Equations:

@@ -79,6 +79,26 @@ def quat_log(q):
 
 
 @njit(cache=True)
+def relative_rotation_vector(qn, q):
+    """log(q_n⁻¹ ∘ q) as a tuple (θ1, θ2, θ3): quat_log(quat_mul(quat_conj(q_n), q)), the same
+    arithmetic, without allocating (theory (2.5))."""
+    px, py, pz, pw = -qn[0], -qn[1], -qn[2], qn[3]
+    qx, qy, qz, qw = q[0], q[1], q[2], q[3]
+    x = pw * qx + qw * px + py * qz - pz * qy
+    y = pw * qy + qw * py + pz * qx - px * qz
+    z = pw * qz + qw * pz + px * qy - py * qx
+    w = pw * qw - px * qx - py * qy - pz * qz
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    sigma = np.sqrt(x * x + y * y + z * z)
+    if sigma < 1.0e-8:
+        f = (2.0 / w) * (1.0 - sigma * sigma / (3.0 * w * w))
+    else:
+        f = 2.0 * np.arctan2(sigma, w) / sigma
+    return (f * x, f * y, f * z)
+
+
+@njit(cache=True)
 def quat_mul(p, q):
     """Product p∘q with matrix(p∘q) = matrix(p) @ matrix(q)."""
     px, py, pz, pw = p[0], p[1], p[2], p[3]

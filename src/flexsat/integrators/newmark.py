@@ -16,8 +16,8 @@ from collections import namedtuple
 import numpy as np
 
 from ..jit import kernel
-from ..rotations import (hat_into, matmul3, quat_conj, quat_log, quat_mul, quat_to_matrix_into,
-                         quats_to_matrices, tangent_inv_into)
+from ..rotations import (hat_into, matmul3, quat_to_matrix_into, quats_to_matrices,
+                         relative_rotation_vector, tangent_inv_into)
 from ..terms.kernel import Term, add_scaled, register
 
 
@@ -36,10 +36,11 @@ def material_kinematics(qn, q, Wn, an, h, beta, gamma, W, a):
     W = W_n + h[(1−γ)a_n + γa], for each point. Returns the largest |Θ|."""
     largest = 0.0
     for p in range(q.shape[0]):
-        theta = quat_log(quat_mul(quat_conj(qn[p]), q[p]))
-        largest = max(largest, np.sqrt(theta @ theta))
-        a[p] = (theta - h * Wn[p] - h * h * (0.5 - beta) * an[p]) / (beta * h * h)
-        W[p] = Wn[p] + h * ((1.0 - gamma) * an[p] + gamma * a[p])
+        theta = relative_rotation_vector(qn[p], q[p])
+        largest = max(largest, np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2))
+        for k in range(3):
+            a[p, k] = (theta[k] - h * Wn[p, k] - h * h * (0.5 - beta) * an[p, k]) / (beta * h * h)
+            W[p, k] = Wn[p, k] + h * ((1.0 - gamma) * an[p, k] + gamma * a[p, k])
     return largest
 
 
@@ -102,7 +103,7 @@ def inertia_forces(d, d_n, v, a, acc, qI_n, qI, WI, aI, AI, frame_acc, slot_t, s
         # rotational: material kinematics of the point
         qn = qI_n[p]
         q = qI[p]
-        theta = quat_log(quat_mul(quat_conj(qn), q))
+        theta = relative_rotation_vector(qn, q)
         t = np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2)
         largest = max(largest, t)
         for k in range(3):

@@ -18,8 +18,9 @@ from .predictor import ITERATIONS, predict_rigid_motion, rigid_predictor
 ROUNDOFF_INCREMENT = 1.0e-12  # relative: a Newton increment this small is at round-off
 ROUNDOFF_RESIDUAL = 1.0e-13  # relative to the force scale: a residual at round-off
 MAX_STEP_ROTATION = 0.5 * np.pi  # |Θ| per step at most (the logarithm needs |Θ| < π)
-# how a compiled solve ended
-CONVERGED, NOT_CONVERGED, NOT_FINITE, SINGULAR, TOO_LARGE_ROTATION = range(5)
+# how a compiled solve ended; AT_ROUNDOFF: converged by an increment at round-off after a
+# stalled residual, the update applied and not assembled again (theory (14.8))
+CONVERGED, AT_ROUNDOFF, NOT_CONVERGED, NOT_FINITE, SINGULAR, TOO_LARGE_ROTATION = range(6)
 
 
 @dataclass
@@ -38,6 +39,14 @@ def stop(history, it, force_scale, step, tol, floor, position_scale):
         return True
     return it > 0 and step <= ROUNDOFF_INCREMENT * position_scale and \
         norm >= 0.5 * history[it - 1]
+
+
+@kernel
+def roundoff_increment(history, it, step, position_scale):
+    """The increment just solved for is at round-off and the residual had stopped falling:
+    the update ends the solve (the second rule of (14.8), one assembly sooner)."""
+    return it > 0 and step <= ROUNDOFF_INCREMENT * position_scale and \
+        history[it] >= 0.5 * history[it - 1]
 
 
 @kernel
@@ -65,11 +74,11 @@ def newton_band(params, offsets, s, mesh, predictor, band, tol, floor, max_itera
                 history, r, values, delta):
     """Newton's method with the band LU, compiled, from the predicted start (predictor: the
     tuple of :func:`.predictor.rigid_predictor`); band: (free DOFs, free DOFs in the band's
-    order, index of each kept tangent value, its flat position in ab, ab, kl, ku, ipiv).
+    order, the flat place in ab of each tangent value (−1: a held DOF's), ab, kl, ku, ipiv).
     largest: [|Θ|] of the inertia term, checked only if it has size 1. Returns (status,
     iterations, worst DOF)."""
     predict_rigid_motion(params, offsets, s, mesh, predictor)
-    free, free_perm, kept, position, ab, kl, ku, ipiv = band
+    free, free_perm, place, ab, kl, ku, ipiv = band
     flat = ab.reshape(ab.size)
     b = np.empty(free_perm.size)
     position_scale = max(1.0, np.abs(s.d).max()) if s.d.size else 1.0
@@ -85,8 +94,9 @@ def newton_band(params, offsets, s, mesh, predictor, band, tol, floor, max_itera
         if it == max_iterations:
             break
         flat[:] = 0.0
-        for k in range(kept.size):
-            flat[position[k]] += values[kept[k]]
+        for k in range(place.size):
+            if place[k] >= 0:
+                flat[place[k]] += values[k]
         if band_factor(ab, kl, ku, ipiv):
             return SINGULAR, it, worst
         worst = worst_dof(r, free)
@@ -100,6 +110,8 @@ def newton_band(params, offsets, s, mesh, predictor, band, tol, floor, max_itera
         apply_update(mesh, s, delta)
         if largest.size and largest[0] > MAX_STEP_ROTATION:
             return TOO_LARGE_ROTATION, it, worst
+        if roundoff_increment(history, it, step, position_scale):
+            return AT_ROUNDOFF, it, worst
     return NOT_CONVERGED, max_iterations, worst
 
 
@@ -125,6 +137,8 @@ def newton(equations, state, t, tol, max_iterations, integrator=None, predictor=
     history = history[:it + 1].tolist()
     if status == CONVERGED:
         return NewtonResult(it, history[-1], history)
+    if status == AT_ROUNDOFF:
+        return NewtonResult(it + 1, history[-1], history)
     raise SolverError(failure(status, eq.mesh.describe_dof(worst), max_iterations, largest),
                       history)
 
@@ -170,4 +184,6 @@ def newton_python(eq, params, offsets, s, mesh, tol, max_iterations, largest, hi
         apply_update(mesh, s, delta)
         if largest.size and largest[0] > MAX_STEP_ROTATION:
             return TOO_LARGE_ROTATION, it, worst
+        if roundoff_increment(history, it, step, position_scale):
+            return AT_ROUNDOFF, it, worst
     return NOT_CONVERGED, max_iterations, worst
