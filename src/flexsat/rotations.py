@@ -67,7 +67,12 @@ def quat_exp(theta):
 @njit(cache=True)
 def quat_log(q):
     """Principal rotation vector of q, |θ| ≤ π, robust near π (theory (2.5))."""
-    x, y, z, w = q[0], q[1], q[2], q[3]
+    return np.array(log_components(q[0], q[1], q[2], q[3]))
+
+
+@njit(cache=True)
+def log_components(x, y, z, w):
+    """quat_log of the quaternion (x, y, z, w) as a tuple, without allocating."""
     if w < 0.0:
         x, y, z, w = -x, -y, -z, -w
     sigma = np.sqrt(x * x + y * y + z * z)
@@ -75,7 +80,7 @@ def quat_log(q):
         f = (2.0 / w) * (1.0 - sigma * sigma / (3.0 * w * w))
     else:
         f = 2.0 * np.arctan2(sigma, w) / sigma
-    return np.array([f * x, f * y, f * z])
+    return (f * x, f * y, f * z)
 
 
 @njit(cache=True)
@@ -88,14 +93,7 @@ def relative_rotation_vector(qn, q):
     y = pw * qy + qw * py + pz * qx - px * qz
     z = pw * qz + qw * pz + px * qy - py * qx
     w = pw * qw - px * qx - py * qy - pz * qz
-    if w < 0.0:
-        x, y, z, w = -x, -y, -z, -w
-    sigma = np.sqrt(x * x + y * y + z * z)
-    if sigma < 1.0e-8:
-        f = (2.0 / w) * (1.0 - sigma * sigma / (3.0 * w * w))
-    else:
-        f = 2.0 * np.arctan2(sigma, w) / sigma
-    return (f * x, f * y, f * z)
+    return log_components(x, y, z, w)
 
 
 @njit(cache=True)

@@ -50,6 +50,20 @@ def roundoff_increment(history, it, step, position_scale):
 
 
 @kernel
+def evaluate(params, offsets, s, r, values, free, history, it, step, tol, floor,
+             position_scale):
+    """Assemble at iteration `it` and record ‖P‖: (NOT_FINITE, the first such DOF),
+    (CONVERGED, −1), or (−1, −1) to go on."""
+    force_scale = assemble_terms(params, offsets, s, r, values)
+    history[it] = free_norm(r, free)
+    if not np.isfinite(history[it]):
+        return NOT_FINITE, worst_dof(r, free)
+    if stop(history, it, force_scale, step, tol, floor, position_scale):
+        return CONVERGED, -1
+    return -1, -1
+
+
+@kernel
 def free_norm(r, free):
     total = 0.0
     for i in free:
@@ -85,12 +99,12 @@ def newton_band(params, offsets, s, mesh, predictor, band, tol, floor, max_itera
     step = np.inf
     worst = free[0]
     for it in range(max_iterations + 1):
-        force_scale = assemble_terms(params, offsets, s, r, values)
-        history[it] = free_norm(r, free)
-        if not np.isfinite(history[it]):
-            return NOT_FINITE, it, worst_dof(r, free)
-        if stop(history, it, force_scale, step, tol, floor, position_scale):
-            return CONVERGED, it, worst
+        status, bad = evaluate(params, offsets, s, r, values, free, history, it, step, tol,
+                               floor, position_scale)
+        if status == NOT_FINITE:
+            return status, it, bad
+        if status == CONVERGED:
+            return status, it, worst
         if it == max_iterations:
             break
         flat[:] = 0.0
@@ -165,12 +179,12 @@ def newton_python(eq, params, offsets, s, mesh, tol, max_iterations, largest, hi
     floor = eq.residual_floor(s)
     step, worst = np.inf, free[0]
     for it in range(max_iterations + 1):
-        force_scale = assemble_terms(params, offsets, s, r, values)
-        history[it] = free_norm(r, free)
-        if not np.isfinite(history[it]):
-            return NOT_FINITE, it, worst_dof(r, free)
-        if stop(history, it, force_scale, step, tol, floor, position_scale):
-            return CONVERGED, it, worst
+        status, bad = evaluate(params, offsets, s, r, values, free, history, it, step, tol,
+                               floor, position_scale)
+        if status == NOT_FINITE:
+            return status, it, bad
+        if status == CONVERGED:
+            return status, it, worst
         if it == max_iterations:
             break
         try:
