@@ -156,6 +156,11 @@ BIG = "1" + "0" * 400  # an integer literal that no float can hold
 
 # (id, transformation of BASE or the file's text / bytes, key the message must name,
 #  optional further substring of the message)
+def formula(text):
+    """BASE with its history given as the formula ``text`` (TOML) instead of its table."""
+    return sub("t = [0.0, 1.0]\nvalue = [0.0, 1.0]", f"expression = {text}")
+
+
 CASES = [
     # ---- unknown keys (a typo must never be silently ignored)
     ("unknown-top-level-table", append("\n[extra]\nx = 1\n"), "extra", "unknown"),
@@ -531,6 +536,30 @@ CASES = [
                                          append(DRIVER + "\n[initial]\nangular_velocity = "
                                                 "[0, 0, 1.0]\n")),
      "initial.angular_velocity", "driver's"),
+    ("formula-with-table", sub("t = [0.0, 1.0]", "t = [0.0, 1.0]\nexpression = \"t\""),
+     "histories.ramp.t", "cannot be given with expression"),
+    ("formula-with-interpolation", formula("'t'\ninterpolation = \"cubic\""),
+     "histories.ramp.interpolation", "cannot be given with expression"),
+    ("formula-not-a-string", formula("1.0"), "histories.ramp.expression", ""),
+    ("formula-syntax", formula("'(t + 1'"), "histories.ramp.expression", "not a formula"),
+    ("formula-unknown-name", formula("'x * t'"), "histories.ramp.expression", "the name 'x'"),
+    ("formula-code", formula("\"__import__('os').system('true')\""),
+     "histories.ramp.expression", "not allowed"),
+    ("formula-attribute", formula("'t.real'"), "histories.ramp.expression", "not allowed"),
+    ("formula-modulo", formula("'t % 2'"), "histories.ramp.expression", "not allowed"),
+    ("formula-two-arguments", formula("'sin(t, 2)'"), "histories.ramp.expression",
+     "not allowed"),
+    ("formula-bare-comparison", formula("'t < 2'"), "histories.ramp.expression",
+     "not allowed"),
+    ("formula-constant-overflow", formula("'9**9**9**9 * t'"), "histories.ramp.expression",
+     "finite"),
+    ("formula-division-by-zero", formula("'t / 0'"), "histories.ramp.expression", "finite"),
+    ("formula-not-finite", formula("'log(0.5 - t)'"), "histories.ramp.expression",
+     "no finite value"),
+    ("formula-too-long", formula("'" + "+".join(["t"] * 6000) + "'"),
+     "histories.ramp.expression", "longer"),
+    ("formula-nested-too-deeply", formula("'" + "(" * 4000 + "t" + ")" * 4000 + "'"),
+     "histories.ramp.expression", "nested"),
     ("history-unknown-interpolation", sub("value = [0.0, 1.0]",
                                           'value = [0.0, 1.0]\ninterpolation = "spline"'),
      "histories.ramp.interpolation", "spline"),

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from flexsat import loads_model
-from flexsat.rotations import quat_exp, quat_mul
+from flexsat.rotations import quat_conj, quat_exp, quat_log, quat_mul
 
 from helpers import history, series
 from test_springs import K_SPRING, M1, M2, ROD, dynamic, two_masses
@@ -239,7 +239,9 @@ def test_spin_up_ends_on_the_centrifugally_stiffened_static_solution():
     tip's mean radial stretch in the hub frame is the static solution in the frame spinning at
     6 rad/s ([analysis] spin; itself ρA Ω² L³/(3 EA) = 5.1429e-4 m to 1e-4): measured
     5.1409e-4 m against 5.1432e-4 m (4e-4 of it), and the tip deflection normal to the beam,
-    which peaked at -0.5767 m at t = 6.78 s, is left oscillating about 0 within ±4.35e-3 m."""
+    which peaked at -0.5767 m at t = 6.78 s, is left oscillating about 0 within ±4.36e-3 m.
+    The hub follows the closed-form angle of its formula history: the recorded angle to
+    7.1e-15 rad and the hub's triad, exp[φ(t) e3^] Λ0, to 8.8e-15 rad (of angles up to 75 rad)."""
     static = loads_model(kane_beam('type = "static"\nspin = [0.0, 0.0, 6.0]\nsteps = 2',
                                    '[[joints]]\ntype = "clamp"\nat = "hub"\n'))
     _, records, _ = history(static)
@@ -257,7 +259,12 @@ def test_spin_up_ends_on_the_centrifugally_stiffened_static_solution():
     assert abs(radial[after].mean() - expected) < 1e-3 * expected
     assert -0.6 < normal.min() < -0.55 and 6.5 < t[np.argmin(normal)] < 7.1
     assert np.abs(normal[after]).max() < 5e-3
-    assert np.abs(p - hub_angle(t)).max() < 2e-7
+    assert np.abs(p - hub_angle(t)).max() < 1e-10
+    q = series(records, "beams/beam/rotation")[:, 0]  # the hub's section triad
+    turned = np.array([quat_log(quat_mul(qk, quat_conj(q[0]))) for qk in q])
+    lag = np.angle(np.exp(1j * (turned[:, 2] - hub_angle(t))))  # wrapped to (-π, π]
+    print(np.abs(p - hub_angle(t)).max(), np.abs(lag).max(), np.abs(turned[:, :2]).max())
+    assert np.abs(lag).max() < 1e-10 and np.abs(turned[:, :2]).max() < 1e-10
 
 
 def hub_angle(t):
@@ -268,8 +275,8 @@ def hub_angle(t):
 
 def test_spin_up_converges_at_second_order_in_dt():
     """The shipped spin-up (energy-decaying scheme) over its first 4 s: the tip's transverse
-    deflection in the hub frame at t = 4 s, dt = 0.04, 0.02, 0.01 (-0.34202, -0.34192,
-    -0.34189 m) converges at order 2 (measured differences 1.04e-4, 2.61e-5 m: 2.00)."""
+    deflection in the hub frame at t = 4 s, dt = 0.04, 0.02, 0.01 (-0.34204, -0.34193,
+    -0.34191 m) converges at order 2 (measured differences 1.06e-4, 2.57e-5 m: 2.04)."""
     from helpers import example
     values = []
     for dt in (0.04, 0.02, 0.01):

@@ -6,12 +6,10 @@ Runs the example as shipped and writes into this directory:
     spin-up_tip.png   the tip deflection normal to the beam in the plane of rotation, and
                       its radial stretch, in the hub frame turned by the driver's angle
 
-and prints the numbers of the gallery page. With ``--table`` it prints instead the history
-table of the example (the hub angle every 0.1 s). Usage:
-``python docs/figures/make_spin_up.py`` (about 10 s).
+and prints the numbers of the gallery page. Usage: ``python docs/figures/make_spin_up.py``
+(about 10 s).
 """
 
-import sys
 import tempfile
 from importlib.resources import files
 from pathlib import Path
@@ -44,11 +42,6 @@ def tip_in_hub_frame(path):
 
 
 def main():
-    if "--table" in sys.argv:
-        t = np.round(np.arange(0.0, 20.0 + 1e-9, 0.1), 10)
-        print("t =", [float(x) for x in t])
-        print("value =", [round(float(v), 12) for v in hub_angle(t)])
-        return
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / f"{NAME}.h5"
         simulate(files("flexsat") / "examples" / f"{NAME}.toml", output=out)

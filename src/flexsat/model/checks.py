@@ -59,7 +59,10 @@ def check_values(m):
         for i, item in enumerate(getattr(m, attr), 1):
             _check_table(item, schema, f"{attr}[{i}]", rename=rename)
     for name, h in m.histories.items():
-        _check_table(h, "histories.*", f"histories.{name}")
+        if h.expression is not None and (h.t is not None or h.value is not None):
+            raise ModelError(f"histories.{name}.t", "cannot be given with expression: a "
+                             "history is a table (t, value) or a formula of t")
+        _check_table(h, "histories.*", f"histories.{name}", form=h.form)
     for attr in ("initial", "orbit", "gravity"):
         if getattr(m, attr) is not None:
             _check_table(getattr(m, attr), attr, attr)
@@ -168,6 +171,9 @@ def check_model(m):
         if ms.mass == 0 and (ms.inertia is None or not np.any(ms.inertia)):
             raise ModelError(f"masses[{i}].mass", "must be positive (or give an inertia)")
     for name, h in m.histories.items():
+        if h.expression is not None:
+            _check_formula(m, h, f"histories.{name}.expression")
+            continue
         if h.t.shape != h.value.shape:
             raise ModelError(f"histories.{name}.value",
                              f"has {h.value.size} entries but t has {h.t.size}")
@@ -181,6 +187,17 @@ def check_model(m):
     check_drivers(m)
     check_wheels(m, bodies)
     _check_analysis(m)
+
+
+def _check_formula(m, h, where):
+    """A history's formula: parsed, and finite over the run (64 times of [0, t_end], or of
+    the load factor's [0, 1] in a static analysis)."""
+    h.compile(where)
+    a = m.analysis
+    end = a.t_end if a.type == "dynamic" and a.t_end is not None else 1.0
+    for t in np.linspace(0.0, end, 64):
+        if not np.isfinite(h(t)):
+            raise ModelError(where, f"has no finite value at t = {t:.6g}")
 
 
 def _check_analysis(m):

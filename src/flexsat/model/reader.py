@@ -87,7 +87,7 @@ def _build(data):
     springs = [_as(Spring, v, "springs[]", f"springs[{i}]") for i, v in _array(data, "springs")]
     drivers = [_as(Driver, v, "drivers[]", f"drivers[{i}]") for i, v in _array(data, "drivers")]
     wheels = [_as(Wheel, v, "wheels[]", f"wheels[{i}]") for i, v in _array(data, "wheels")]
-    histories = {name: History(**_table_value(raw, "histories.*", f"histories.{name}"))
+    histories = {name: _history(raw, f"histories.{name}")
                  for name, raw in _named_tables(data, "histories").items()}
     initial = _table(data, "initial", "initial") if "initial" in data else None
     orbit = _table(data, "orbit", "orbit") if "orbit" in data else None
@@ -165,6 +165,18 @@ def _table_value(raw, schema, where, form=None):
             out[key] = np.array(k.default, dtype=float) if k.type == "vec3" and k.default \
                 is not None else k.default
     return out
+
+
+def _history(raw, where):
+    """A history by its table (t, value) or by a formula of t; the two forms do not mix."""
+    _unknown_keys(raw, SCHEMA["histories.*"], where)
+    if "expression" in raw:
+        for key in ("t", "value", "interpolation"):
+            if key in raw:
+                raise ModelError(f"{where}.{key}", "cannot be given with expression: a "
+                                 "history is a table (t, value) or a formula of t")
+        return History(**_table_value(raw, "histories.*", where, form="expression"))
+    return History(**_table_value(raw, "histories.*", where, form="table"))
 
 
 def _section(raw, where):

@@ -207,15 +207,23 @@ SCHEMA = {
         "name": Key("str", "Name in the results, /wheels/NAME (default wheel1, wheel2, ... in "
                     "file order)."),
     },
+    # a history by a table (form "table") or by a formula of t (form "expression")
     "histories.*": {
         "t": Key("floats", "Increasing times (load factors in a static analysis).",
-                 required=True),
-        "value": Key("floats", "Values at those times.", required=True),
+                 required=True, form="table"),
+        "value": Key("floats", "Values at those times.", required=True, form="table"),
         "interpolation": Key("choice", "Between the times: 'linear' (piecewise linear) or "
                              "'cubic' (the not-a-knot cubic spline: a smooth rate and "
                              "acceleration, exact for a cubic); value[0] before t[0], value[-1] "
                              "after t[-1] either way.", default="linear",
-                             choices=("linear", "cubic")),
+                             choices=("linear", "cubic"), form="table"),
+        "expression": Key("str", "Instead of t and value: the history as a formula of the "
+                          "time t (the load factor in a static analysis), in Python's "
+                          "notation: numbers, t, pi, e, + - * / **, sin cos tan asin acos atan "
+                          "sinh cosh tanh exp log sqrt, and 'a if condition else b' with "
+                          "comparisons joined by and/or; e.g. '0.5*t**2 if t < 2 else "
+                          "2*t - 2'. Its rates are exact (what drivers prescribe).",
+                          required=True, form="expression"),
     },
     "drivers[]": {
         "at": Key("str", "The driven point: its position and every beam end's rotation there "

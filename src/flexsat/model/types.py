@@ -7,6 +7,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .checks import check_model
+from .expression import compile_expression
 
 @dataclass
 class Beam:
@@ -113,21 +114,33 @@ class Wheel:
 
 @dataclass
 class History:
-    """A history: piecewise linear or the not-a-knot cubic spline through (t, value);
-    value[0] before t[0], value[-1] after t[-1]."""
+    """A history: a table (t, value), piecewise linear or the not-a-knot cubic spline through
+    it, value[0] before t[0] and value[-1] after t[-1]; or a formula of t (``expression``,
+    model/expression.py) with exact derivatives."""
 
-    t: np.ndarray
-    value: np.ndarray
+    t: np.ndarray | None = None
+    value: np.ndarray | None = None
     interpolation: str = "linear"
+    expression: str | None = None
+
+    @property
+    def form(self):
+        """Which of SCHEMA's forms of a history this is: "expression" or "table"."""
+        return "table" if self.expression is None else "expression"
 
     def __call__(self, t):
+        if self.expression is not None:
+            return self._formula[0](t)
         if self.interpolation == "linear" or not self.t[0] < t < self.t[-1]:
             return float(np.interp(t, self.t, self.value))
         return float(self._spline(t))
 
     def rate(self, t, order=1):
-        """The derivative of that order at t, from the right (a linear history: the slope of
-        the segment that starts at or before t); 0 outside (t[0], t[-1])."""
+        """The derivative of that order at t: a formula's exactly; a table's from the right
+        (a linear history: the slope of the segment that starts at or before t), 0 outside
+        (t[0], t[-1])."""
+        if self.expression is not None:
+            return self._formula[order](t)
         if not self.t[0] <= t < self.t[-1]:
             return 0.0
         if self.interpolation == "cubic":
@@ -137,9 +150,20 @@ class History:
         k = int(np.searchsorted(self.t, t, side="right")) - 1
         return float((self.value[k + 1] - self.value[k]) / (self.t[k + 1] - self.t[k]))
 
+    def compile(self, where="expression"):
+        """Parse the formula (ModelError at ``where`` if it is not one); check_model calls it."""
+        self.__dict__["_formula"] = compile_expression(self.expression, where)
+
+    @cached_property
+    def _formula(self):
+        return compile_expression(self.expression, "expression")
+
     @cached_property
     def _spline(self):
         return CubicSpline(self.t, self.value, bc_type="not-a-knot")
+
+    def __getstate__(self):  # the compiled formula and spline are rebuilt, not pickled
+        return {k: v for k, v in self.__dict__.items() if k not in ("_formula", "_spline")}
 
 
 @dataclass
