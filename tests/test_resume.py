@@ -132,5 +132,65 @@ def test_refuses_to_overwrite_or_resume_another_model(tmp_path, capsys):
     assert main(["run", str(model), "--quiet", "--force"]) == 0
     model.write_text(model.read_text().replace("steps = 12", "steps = 6"))
     assert main(["run", str(model), "--quiet", "--resume"]) == 2
-    assert "different model" in capsys.readouterr().err
+    assert "differs from the run's in analysis.steps" in capsys.readouterr().err
     assert out.exists()
+
+
+@pytest.mark.parametrize("every", [1, 5])
+def test_a_complete_run_is_extended_by_a_longer_t_end(tmp_path, capsys, every):
+    """The flying beam run to t = 10 (every step written, or every 5th), then its model given
+    t_end = 20 and a comment: `--resume` continues the complete run from its last checkpoint
+    and every dataset equals the run straight to 20 to 1e-12 (measured bitwise equal in both
+    cases); a run that ends off the extended run's output grid (10.3 with every 5th step of
+    0.1) is refused, naming its end."""
+    model = tmp_path / "m.toml"
+
+    def text(t_end):
+        return flying_beam(t_end=t_end).replace("[analysis]",
+                                                f"[analysis]\noutput_every = {every}")
+
+    model.write_text(text(10.0))
+    assert main(["run", str(model), "--quiet"]) == 0
+    model.write_text("# the same craft, flown on to 20 s\n" + text(20.0))
+    assert main(["run", str(model), "--quiet", "--resume"]) == 0
+    (tmp_path / "ref.toml").write_text(text(20.0))
+    assert main(["run", str(tmp_path / "ref.toml"), "--quiet"]) == 0
+    run, status = stored_datasets(tmp_path / "m.h5")
+    ref, _ = stored_datasets(tmp_path / "ref.h5")
+    assert status == "complete" and ref.keys() == run.keys()
+    assert run["time"][-1] == 20.0 and len(run["time"]) == 1 + 200 // every
+    matches(run, ref, ref.keys())
+    with open_results(tmp_path / "m.h5") as f:
+        assert get_attrs(f)["model"] == model.read_text()  # the text that made the extension
+    assert main(["run", str(model), "--quiet", "--resume"]) == 0
+    assert "is complete" in capsys.readouterr().out
+    if every > 1:
+        model.write_text(text(10.3))
+        assert main(["run", str(model), "--quiet", "--force"]) == 0
+        model.write_text(text(20.0))
+        assert main(["run", str(model), "--quiet", "--resume"]) == 2
+        assert "the run ends at t = 10.3, which is not an output time" in \
+            capsys.readouterr().err
+
+
+@pytest.mark.parametrize("change, key", [
+    (("dt = 0.1", "dt = 0.05"), "analysis.dt"),
+    (("t_end = 1.0", "t_end = 0.5"), "analysis.t_end"),
+    (("tolerance = 1.0e-10", "tolerance = 1.0e-9"), "analysis.tolerance"),
+    (("GJ = 500.0", "GJ = 400.0"), "sections.beam.GJ"),
+])
+def test_resume_names_the_key_that_differs(tmp_path, capsys, change, key):
+    """Any change but a longer t_end is refused, naming the key (a shorter t_end too: the
+    file already goes further); a change of comments and layout alone is the same model."""
+    model = tmp_path / "m.toml"
+    base = flying_beam(t_end=1.0)
+    model.write_text(base)
+    assert main(["run", str(model), "--quiet"]) == 0
+    assert change[0] in base
+    model.write_text(base.replace(*change))
+    assert main(["run", str(model), "--quiet", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert f"differs from the run's in {key}" in err, err
+    model.write_text("# a comment\n" + base.replace("\n", "\n\n"))
+    assert main(["run", str(model), "--quiet", "--resume"]) == 0
+    assert "is complete" in capsys.readouterr().out

@@ -24,6 +24,14 @@ from .model import ModelError, load_model
 from .properties import highest_frequency, mass_properties, time_step_advice
 
 
+PROGRESS_FIELDS = ("progress lines: step k/n of the time grid (the load steps of a static "
+                   "analysis); t, the time of the step (statics: the load factor); it, its "
+                   "Newton iterations; |P|, the Euclidean norm of its final residual, the "
+                   "out-of-balance forces and moments on the free DOFs in the model's units "
+                   "(converged at [analysis] tolerance times the step's first); with -v the "
+                   "residual of every iteration")
+
+
 def _beam_of(mesh, element):
     """The name of the beam that ``element`` belongs to, printable."""
     return printable(next(name for name, nodes in mesh.beams.items()
@@ -284,12 +292,13 @@ def main(argv=None):
                                      "spacecraft and multibody systems of geometrically exact "
                                      "rods.")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("run", help="run the analysis of a model file")
+    p = sub.add_parser("run", help="run the analysis of a model file", epilog=PROGRESS_FIELDS)
     p.add_argument("model", help="model file (TOML)")
     p.add_argument("-o", "--output", help="results file (default: MODEL.h5 beside the model)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted or failed run from its last complete step")
+                   help="continue an interrupted or failed run from its last checkpoint, or "
+                   "extend a complete one whose model now has a longer t_end")
     p.add_argument("--force", action="store_true", help="overwrite an existing results file")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="print the Newton residual history of every step")

@@ -110,9 +110,11 @@ _WRITE_FAILURES = {errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EIO}
 
 
 def _complete(out, model):
-    """Whether `out` holds the complete run of this model text, every step consistent
-    (unreadable or damaged: not complete, resuming says why)."""
+    """Whether `out` holds the complete run of this model (its text, or one that differs only
+    in comments and layout), every step consistent (unreadable, damaged, of another model or
+    to be extended: not complete, resuming says why)."""
     from .results import open_results
+    from .results.continuation import continuation
     from .results.hdf5 import get_attrs
     from .results.integrity import scan
     from .solvers.stepping import output_steps, time_grid
@@ -121,11 +123,12 @@ def _complete(out, model):
     try:
         with open_results(out) as f:
             attrs = get_attrs(f)
-            if attrs.get("status") != "complete" or attrs.get("model") != model.source:
+            if attrs.get("status") != "complete" or \
+                    continuation(attrs.get("model", ""), model) != "same":
                 return False
             return scan(f, due).steps == len(due)
     except (OSError, RuntimeError, KeyError, ValueError):  # h5py's errors of damaged metadata
-        return False
+        return False  # (ResumeError is a ValueError)
 
 
 def cmd_recover(args):

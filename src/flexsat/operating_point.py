@@ -16,6 +16,7 @@ from .assembly import Equations
 from .errors import ModelError
 from .modal import modes_about
 from .results.checkpoint import read_checkpoint
+from .results.continuation import ResumeError, continuation
 from .results.hdf5 import get_attrs, open_results
 from .rotations import quats_to_matrices
 from .simulation import Simulation
@@ -42,8 +43,10 @@ def replay(model, results, time):
                                       f"'{model.analysis.type}'")
     try:
         with open_results(results) as f:
-            if get_attrs(f).get("model") != (model.source or ""):
-                raise ModelError("--results", f"{results} was made by a different model text")
+            try:  # the run's model, or that model with a longer t_end
+                continuation(get_attrs(f).get("model", ""), model)
+            except ResumeError as exc:
+                raise ModelError("--results", f"{results}: {exc}") from None
             times = f["time"][()] if "time" in f else np.zeros(0)
             sim = Simulation(model)
             grid = sim.grid

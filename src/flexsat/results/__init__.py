@@ -17,7 +17,8 @@ from .hdf5 import FORMAT, FORMAT_VERSION, DamagedResults, DiskFull, open_results
 from .integrity import recover
 from .lock import LockedError, WriterLock, writer_of
 from .reader import Results
-from .writer import ResultsWriter, ResumeError
+from .continuation import ResumeError
+from .writer import ResultsWriter
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "DamagedResults", "DiskFull", "LockedError", "Results",
            "ResultsWriter", "ResumeError", "WriterLock", "open_results", "recover", "writer_of"]

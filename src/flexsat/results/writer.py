@@ -13,6 +13,7 @@ import h5py
 import numpy as np
 
 from .checkpoint import HISTORY, SLOTS, create_checkpoint, fill, seal, state_type
+from .continuation import ResumeError, continuation
 from .hdf5 import (FORMAT, FORMAT_VERSION, check_room, create_constant, create_series,
                    open_results, open_swmr, publish, set_attrs)
 from .integrity import rewrite, scan
@@ -99,8 +100,8 @@ class ResultsWriter:
                 contents = scan(src, due)
             except OSError as exc:
                 raise ResumeError(str(exc)) from None
-            if contents.attrs.get("model") != (model.source or ""):
-                raise ResumeError("the results file was made by a different model text")
+            if continuation(contents.attrs.get("model", ""), model) == "extended":
+                _check_extension(src["time"][()], due, model.analysis)
             # the chunk length the run chose; an earlier layout's file: the block
             chunk = src["time"].chunks[0] if "checkpoint/valid" in src else self.block_steps
         if contents.checkpoint is None:
@@ -113,8 +114,8 @@ class ResultsWriter:
         self.resumed = state, time
         self.history_last = max((n for n, _, _ in contents.history if n <= steps), default=0)
         check_room(self.path, self.path.stat().st_size, copy=True)
-        rewrite(self.path, contents, steps, contents.attrs | {"status": "running",
-                                                             "message": ""}, chunk)
+        rewrite(self.path, contents, steps, contents.attrs | {
+            "status": "running", "message": "", "model": model.source or ""}, chunk)
         self.file, self.count, self.chunk = open_swmr(self.path), steps, chunk
         self._open_datasets()
         self.slot = int(np.argmin(self.valid[()]))
@@ -348,6 +349,17 @@ class ResultsWriter:
             # no room for the status: the file keeps "running"; its steps are all there
 
 
+def _check_extension(times, due, analysis):
+    """A complete run extended by a longer t_end goes on from its last step, which must then
+    be an output time of the extended run (else its checkpoint is not a state of that run)."""
+    end = times[-1] if len(times) else 0.0
+    if not np.any(np.abs(due - end) <= 1e-12 * max(1.0, abs(end))):
+        raise ResumeError(f"the run ends at t = {end:g}, which is not an output time of the "
+                          f"extended run (every {analysis.output_every} steps of dt = "
+                          f"{analysis.dt:g}): it can be extended only from such an end; run "
+                          "it again with --force")
+
+
 def _append(ds, value):
     """One more entry at the end of a resizable dataset."""
     n = ds.shape[0]
@@ -360,7 +372,3 @@ def _block_bytes(rows, held, record):
     the checkpoint state and the growth of each dataset's chunk index."""
     data = sum(rows[key][:held].nbytes for key in rows)
     return int(1.05 * data) + 2 * np.asarray(record).nbytes + 4096 * (len(rows) + 3)
-
-
-class ResumeError(ValueError):
-    """The results file cannot be continued with this model."""
