@@ -7,6 +7,8 @@ Runs the example as shipped and writes into this directory:
     slew-manoeuvre_slew.png   the hub angle about e3 (from /bodies/hub/rotation) with the
                               rigid craft's, and the deflection of boom1's tip normal to the
                               hub's e1 axis
+    slew-manoeuvre_snapshots.png  the craft (``flexsat plot snapshots``: the booms, the hub's
+                              centre and its spokes to the booms' roots) at t = 0, 10, ..., 40 s
 
 and prints the numbers of the gallery page. Usage:
 ``python docs/figures/make_slew_manoeuvre.py`` (about 10 s).
@@ -20,6 +22,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from flexsat import Results, load_model, simulate
+from flexsat.post import plot
 from flexsat.mesh import build_mesh
 from flexsat.properties import mass_properties
 
@@ -57,6 +60,9 @@ def main():
         out = Path(tmp) / f"{NAME}.h5"
         simulate(model, output=out)
         t, angle, tip, H = slew(out)
+        with Results(out) as r:
+            plot.save(plot.snapshots(r, times="0,10,20,30,40"), HERE / f"{NAME}_snapshots.png",
+                      dpi=DPI)
     rigid = rigid_angle(model, t)
     after = t > 20.0
     print(f"hub angle at the end {np.degrees(angle[-1]):.3f}° (rigid craft "

@@ -1,11 +1,11 @@
 """Animation of a results file (``flexsat animate RESULTS.h5 -o MOVIE.gif|.mp4``).
 
-The deformed beams at the written steps, one frame each, drawn as the ``snapshots`` plot draws a
-shape (:mod:`flexsat.post.figure`: the same planes, observers, equal scale and titles), with the
-initial shape in light grey and the time of the frame in a corner. The axes keep the limits of
-the whole motion, so the frames line up. With a mode of a modal analysis (``mode``) the frames
-are one period of that mode about the base state (:mod:`flexsat.post.modes`), with its phase
-in the corner.
+The deformed beams, rigid bodies and springs at the written steps, one frame each, drawn as the
+``snapshots`` plot draws them (:mod:`flexsat.post.figure`: the same planes, observers, equal
+scale and titles), with the initial shape of the beams in light grey and the time of the frame
+in a corner. The axes keep the limits of the whole motion, so the frames line up. With a mode of
+a modal analysis (``mode``) the frames are one period of that mode about the base state
+(:mod:`flexsat.post.modes`), with its phase in the corner; they draw the beams only.
 
 GIF through Pillow (matplotlib's PillowWriter; Pillow comes with matplotlib), MP4 through ffmpeg
 when the suffix is ``.mp4`` (an error naming ffmpeg when it is not on PATH; :class:`EncoderError`
@@ -21,9 +21,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ..errors import ModelError
+from .bodies import body_series, series_arrays, spring_series
 from .data import beam_series, fail, is_static, observer_field, steps
 from .figure import bounds, finish_space, parse_plane, project, space_axes, title, view_text
 from .modes import describe, mode_cycle, mode_index
+from .shapes import draw_rig, rig_lines
 
 FORMATS = (".gif", ".mp4")
 DEFAULT_FPS = 20
@@ -69,16 +71,17 @@ def _writer(suffix, fps):
 
 def _written_steps(results, field, every, max_frames):
     """The beams at the written steps (n, k, 3) each, the steps drawn, their labels, the
-    initial shape and the title's subject."""
+    initial shape, the title's subject and the bodies and springs."""
     beams = beam_series(results, field, "animate")
-    n = steps(results, *beams)
+    rig = body_series(results, field, "animate"), spring_series(results, field, "animate")
+    n = steps(results, *beams, *series_arrays(*rig))
     drawn = frame_steps(n, None if every is None else int(every), max_frames)
     t = results.time[:n]
     gaps = np.diff(t)[np.diff(t) > 0]
     decimals = int(np.clip(np.ceil(-np.log10(gaps.min()) - 1e-6), 0, 12)) if len(gaps) else 3
     symbol = "λ" if is_static(results) else "t"
     labels = [f"{symbol} = {t[k]:.{decimals}f}   step {k}/{n - 1}" for k in drawn]
-    return [b[:n] for b in beams], drawn, labels, [b[0] for b in beams], "deformed shape"
+    return [b[:n] for b in beams], drawn, labels, [b[0] for b in beams], "deformed shape", rig
 
 
 def _mode_period(results, field, mode, every):
@@ -91,7 +94,17 @@ def _mode_period(results, field, mode, every):
     base, beams, a, theta = mode_cycle(results, index, field, PERIOD_FRAMES)
     labels = [f"phase {np.degrees(th):5.1f}°" for th in theta]
     what = describe(results.modes, index) + (f", shape × {a:.3g}" if a else ", no translation")
-    return beams, range(PERIOD_FRAMES), labels, base, what
+    return beams, range(PERIOD_FRAMES), labels, base, what, ([], [])
+
+
+def _move_rig(artists, rig, axes):
+    """Put the bodies' and springs' artists (from :func:`draw_rig`) at one frame's lines."""
+    (marks, spokes, ties), (centres, arms, lines) = artists, rig
+    for artist, xy in zip(list(marks) + spokes + ties, [centres] * len(marks) + arms + lines):
+        if axes is None:
+            artist.set_data_3d(*xy.T)
+        else:
+            artist.set_data(*xy.T)
 
 
 def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, every=None,
@@ -113,11 +126,12 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
              f"{DPI_RANGE[1]:g} dots per inch")
     axes = parse_plane(results, plane)
     field = observer_field(results, observer)
-    beams, drawn, labels, ghost, what = (
+    beams, drawn, labels, ghost, what, (bodies, springs) = (
         _written_steps(results, field, every, max_frames) if mode is None
         else _mode_period(results, field, mode, every))
     shapes = [project(b, axes) for b in beams]  # (n, k, 2 or 3) each
-    lo, hi = bounds(shapes)
+    rigs = {k: rig_lines(bodies, springs, k, axes) for k in drawn} if bodies or springs else {}
+    lo, hi = bounds(shapes + [x for rig in rigs.values() for lines in rig for x in lines])
 
     fig, ax = space_axes(axes, lo, hi)
     FigureCanvasAgg(fig)
@@ -127,6 +141,7 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
         ax.plot(*project(g, axes).T, color="0.75", lw=1.2, ls=(0, (4, 2)), zorder=1)
     lines = [ax.plot(*s[drawn[0]].T, color="tab:blue", lw=2.2, solid_capstyle="round",
                      zorder=2)[0] for s in shapes]
+    moving = draw_rig(ax, *rigs[drawn[0]], 0.85) if rigs else ([], [], [])
     finish_space(fig, ax, axes, lo, hi, title(results, f"{what}\n" + view_text(axes, observer)))
     if axes is None:  # 3d: the axes' corner may lie outside the cropped figure
         label = fig.text(0.01, 0.01, "", ha="left", va="bottom", fontsize="small",
@@ -154,6 +169,8 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
                         line.set_data_3d(*s[k].T)
                     else:
                         line.set_data(*s[k].T)
+                if rigs:
+                    _move_rig(moving, rigs[k], axes)
                 label.set_text(text)
                 writer.grab_frame()
     except subprocess.CalledProcessError as exc:

@@ -5,6 +5,7 @@ the floating observer."""
 import numpy as np
 from matplotlib import colormaps
 
+from .bodies import body_series, series_arrays, spokes, spring_series
 from .data import (beam_series, dataset, fail, is_static, nearest_steps, observer_field,
                    point_names, steps, time_label)
 from .figure import (COLORS, bounds, finish_space, fmt, parse_plane, project, space_axes,
@@ -39,26 +40,33 @@ def trajectory(results, plane="12", observer="inertial", points=None):
 
 
 def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
-    """The deformed beams (all of the file's) at the written steps nearest to ``times``.
+    """The deformed beams, the rigid bodies and the springs (all of the file's) at the written
+    steps nearest to ``times``.
 
     ``plane``: "12", "23", "13" (projection) or "3d" (perspective). ``observer``: "inertial"
     (positions) or "floating" (relative to the floating frame that follows the centre of mass).
     ``trace``: point names whose whole path is drawn too (the seed's trace of the upper end).
-    Shapes go from light to dark with time; each is annotated with its time.
+    Shapes go from light to dark with time; each is annotated with its time. A body is a
+    square at its centre and a spoke to each attached point, a spring a thin dashed line.
     """
     axes = parse_plane(results, plane)
     field = observer_field(results, observer)
     beams = beam_series(results, field, "snapshots")
     traces = {name: dataset(results, f"points/{name}/{field}", "snapshots")
               for name in (point_names(results, trace, "--trace") if trace else ())}
-    n = steps(results, *beams, *traces.values())
+    bodies, springs = body_series(results, field, "snapshots"), spring_series(results, field,
+                                                                              "snapshots")
+    n = steps(results, *beams, *traces.values(), *series_arrays(bodies, springs))
     drawn = nearest_steps(results, times, n)
     t = results.time[:n]
     shapes = [[project(b[k], axes) for b in beams] for k in drawn]
+    rigs = [rig_lines(bodies, springs, k, axes) for k in drawn]
     traces = {name: project(p[: drawn[-1] + 1], axes) for name, p in traces.items()}
-    lo, hi = bounds([x for shape in shapes for x in shape] + list(traces.values()))
+    lo, hi = bounds([x for shape in shapes for x in shape] + list(traces.values())
+                    + [x for rig in rigs for lines in rig for x in lines])
+    legend = bool(traces or bodies or springs)
 
-    fig, ax = space_axes(axes, lo, hi, legend=bool(traces))
+    fig, ax = space_axes(axes, lo, hi, legend=legend)
     cmap = colormaps["Blues"]
     shades = np.linspace(0.42, 1.0, len(drawn)) if len(drawn) > 1 else [1.0]
     for path in traces.values():
@@ -66,13 +74,53 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
     for shape, shade in zip(shapes, shades):
         for xy in shape:
             ax.plot(*xy.T, color=cmap(shade), lw=2.0, solid_capstyle="round", zorder=2)
+    for (centres, arms, ties), shade in zip(rigs, shades):
+        draw_rig(ax, centres, arms, ties, shade)
     what = view_text(axes, observer) + (", λ = load factor" if is_static(results) else "")
     if traces:
         ax.plot([], [], color="0.45", lw=0.9, ls=(0, (4, 2)),
                 label="trace of " + ", ".join(traces))
+    rig_legend(ax, bodies, springs)
     frame = finish_space(fig, ax, axes, lo, hi, title(results, f"deformed shapes\n{what}"),
-                         legend=bool(traces))
-    annotate_times(ax, shapes, [t[k] for k in drawn], shades, cmap,
+                         legend=legend)
+    labelled = [shape + rig[1] + rig[2] for shape, rig in zip(shapes, rigs)]
+    annotate_times(ax, labelled, [t[k] for k in drawn], shades, cmap,
                    "λ" if is_static(results) else "t", obstacles=list(traces.values()),
                    frame=frame)
     return fig
+
+
+BODY_COLOR, SPRING_COLOR = "Oranges", "Greens"  # colormaps, light to dark with time as the beams
+
+
+def rig_lines(bodies, springs, k, axes):
+    """The bodies and springs at step ``k``, projected: centres (b, 2 or 3), the spokes and the
+    spring lines as lists of (2, 2 or 3) segments."""
+    centres = np.array([project(b.centre[k], axes) for b in bodies]).reshape(
+        len(bodies), 3 if axes is None else 2)
+    arms = [project(seg, axes) for b in bodies for seg in spokes(b, k)]
+    return centres, arms, [project(s.ends[k], axes) for s in springs]
+
+
+def draw_rig(ax, centres, arms, ties, shade):
+    """Draw one step's bodies and springs (from :func:`rig_lines`) in their styles; returns the
+    artists (centres, spokes, springs) for an animation to move."""
+    body, spring = colormaps[BODY_COLOR](shade), colormaps[SPRING_COLOR](shade)
+    marks = ax.plot(*centres.T, "s", color=body, ms=6, zorder=3) if len(centres) else []
+    lines = [ax.plot(*seg.T, color=body, lw=3.0, solid_capstyle="round", zorder=3)[0]
+             for seg in arms]
+    ties = [ax.plot(*seg.T, color=spring, lw=1.2, ls=(0, (3, 1.5)), zorder=1.8)[0]
+            for seg in ties]
+    return marks, lines, ties
+
+
+def rig_legend(ax, bodies, springs):
+    """Legend entries of the bodies' and springs' styles, where the file has any."""
+    if bodies:
+        ax.plot([], [], "s-", color=colormaps[BODY_COLOR](0.9), lw=3.0, ms=6,
+                label="bod" + ("ies: " if len(bodies) > 1 else "y: ")
+                + ", ".join(b.name for b in bodies) + "\n(centre, spokes)")
+    if springs:
+        ax.plot([], [], color=colormaps[SPRING_COLOR](0.9), lw=1.2, ls=(0, (3, 1.5)),
+                label="spring" + ("s: " if len(springs) > 1 else ": ")
+                + ", ".join(s.name for s in springs))

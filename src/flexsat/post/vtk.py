@@ -19,6 +19,13 @@ Each ``.vtu`` holds
 A dataset the file lacks (an older file without strains) is left out of the export; positions and
 rotations are required.
 
+A file with rigid bodies or springs gets, for each step, a second ``.vtu`` of them
+(``STEM_bodies_NNNN.vtu``, :class:`_Rig`): each body's centre (a vertex) and a line to each
+attached point, moved by the body's recorded position and rotation, with the body's triad as
+point data for ParaView's glyphs, and a line per spring between its two points. The ``.pvd``
+lists it as part 1 of each step, beside the beams' part 0 (ParaView reads both as one
+multiblock dataset).
+
 A modal analysis's file gets, besides its steps, one ``.vtu`` per mode and a ``.pvd`` of the
 modes (:func:`export_modes`): the base state with the mode shape as point data, for ParaView's
 Warp By Vector.
@@ -34,10 +41,11 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import ModelError
 from ..results.modes import EIGENVALUES
+from .bodies import body_series, series_arrays, spring_series
 from .data import beam_names, fail, steps
 from .modes import base_state, file_modes, shape_scale
 
-VTK_LINE = 3
+VTK_VERTEX, VTK_LINE = 1, 3
 
 _TYPES = {np.dtype("<f8"): "Float64", np.dtype("<i8"): "Int64", np.dtype("u1"): "UInt8"}
 
@@ -158,8 +166,60 @@ class _Beams:
                                               for k_, v in cell_data.items()}
 
 
-def _vtu(points, conn, owner, point_data, cell_data, fields, binary):
-    """The text of one .vtu: ``fields`` {name: number} its field data (``TimeValue``...)."""
+class _Rig:
+    """The file's rigid bodies and springs as a dataset of their own (``STEM_bodies_NNNN.vtu``):
+    points, each body's centre and spoke ends (x_C, x_C + R_C r0, (13.10)) in the file's order,
+    then each spring's two ends; cells, a vertex (VTK_VERTEX) at each centre, then a line per
+    spoke, then a line per spring; point data the body's triad ``t1``, ``t2``, ``t3`` (the
+    columns of R_C, zero at a spring's ends); cell data ``part`` (0 centre, 1 spoke, 2
+    spring), ``index`` (of the body or spring in the file's order), ``tension`` and
+    ``length`` (a spring's; NaN on a body's cells)."""
+
+    def __init__(self, results):
+        self.bodies = body_series(results, "position", "--vtk")
+        self.springs = spring_series(results, "position", "--vtk")
+        arrays = series_arrays(self.bodies, self.springs)
+        self.steps = steps(results, *arrays) if arrays else len(results.time)
+        centres, spokes, ties, first = [], [], [], 0
+        for b in self.bodies:
+            p = b.ends.shape[1]
+            centres.append(first)
+            spokes += [(first, first + 1 + j) for j in range(p)]
+            first += 1 + p
+        ties = [(first + 2 * i, first + 2 * i + 1) for i in range(len(self.springs))]
+        self.blocks = [(kind, c) for kind, c in (
+            (VTK_VERTEX, np.array(centres, int).reshape(-1, 1)),
+            (VTK_LINE, np.array(spokes + ties, int).reshape(-1, 2))) if len(c)]
+        spoke_owner = [i for i, b in enumerate(self.bodies) for _ in range(b.ends.shape[1])]
+        nb, ns, nt = len(centres), len(spokes), len(ties)
+        self.part = np.repeat([0, 1, 2], [nb, ns, nt])
+        self.index = np.concatenate([np.arange(nb), spoke_owner, np.arange(nt)]).astype(int)
+
+    def __bool__(self):
+        return bool(self.bodies or self.springs)
+
+    def step(self, k):
+        """Points, cell blocks, point data and cell data of written step ``k``."""
+        points = [np.vstack([b.centre[k], b.ends[k]]) for b in self.bodies]
+        points += [s.ends[k] for s in self.springs]
+        triads = [np.broadcast_to(_triads(b.rotation[k]), (1 + b.ends.shape[1], 3, 3))
+                  for b in self.bodies] + [np.zeros((2, 3, 3))] * len(self.springs)
+        triads = np.concatenate(triads) if triads else np.zeros((0, 3, 3))
+        point_data = {f"t{i + 1}": triads[:, :, i] for i in range(3)}
+        body_cells = np.full(len(self.part) - len(self.springs), np.nan)
+        cell_data = {"part": self.part, "index": self.index}
+        for key in ("force", "length"):
+            cell_data["tension" if key == "force" else key] = np.concatenate(
+                [body_cells, [getattr(s, key)[k] for s in self.springs]])
+        return np.concatenate(points), self.blocks, point_data, cell_data
+
+
+def _vtu(points, blocks, point_data, cell_data, fields, binary, vectors="displacement"):
+    """The text of one .vtu: ``blocks`` [(VTK cell type, connectivity (m, nodes per cell))]
+    its cells in order, ``fields`` {name: number} its field data (``TimeValue``...)."""
+    conn = np.concatenate([c.ravel() for _, c in blocks])
+    offsets = np.cumsum(np.concatenate([np.full(len(c), c.shape[1]) for _, c in blocks]))
+    types = np.concatenate([np.full(len(c), kind, dtype=np.uint8) for kind, c in blocks])
     lines = ['<?xml version="1.0"?>',
              ('<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
               'header_type="UInt64">'),
@@ -168,27 +228,26 @@ def _vtu(points, conn, owner, point_data, cell_data, fields, binary):
     lines += [_data_array(name, np.array([float(v)]), False, "      ", tuples=True)
               for name, v in fields.items()]
     lines += ["    </FieldData>",
-              f'    <Piece NumberOfPoints="{len(points)}" NumberOfCells="{len(conn)}">',
-              '      <PointData Vectors="displacement">']
+              f'    <Piece NumberOfPoints="{len(points)}" NumberOfCells="{len(types)}">',
+              f'      <PointData Vectors="{vectors}">']
     lines += [_data_array(name, v, binary) for name, v in point_data.items()]
     lines += ["      </PointData>",
               "      <CellData" + (' Vectors="n"' if "n" in cell_data else "") + ">"]
     lines += [_data_array(name, v, binary) for name, v in cell_data.items()]
-    lines += [_data_array("beam", owner, binary)]
     lines += ["      </CellData>", "      <Points>", _data_array("", points, binary),
               "      </Points>", "      <Cells>",
-              _data_array("connectivity", conn.ravel(), binary),
-              _data_array("offsets", 2 * np.arange(1, len(conn) + 1), binary),
-              _data_array("types", np.full(len(conn), VTK_LINE, dtype=np.uint8), binary),
+              _data_array("connectivity", conn, binary),
+              _data_array("offsets", offsets, binary),
+              _data_array("types", types, binary),
               "      </Cells>", "    </Piece>", "  </UnstructuredGrid>", "</VTKFile>", ""]
     return "\n".join(lines)
 
 
 def _write_series(directory, pvd, files, stale):
-    """Write ``files`` ((timestep, file name, text) each) and the collection ``pvd`` listing
-    them into ``directory`` (created if missing), then remove the files of an earlier export
-    that match ``stale`` (a regular expression) and the new collection does not list; returns
-    (path of the .pvd, number of files)."""
+    """Write ``files`` ((timestep, part, file name, text) each) and the collection ``pvd``
+    listing them into ``directory`` (created if missing), then remove the files of an earlier
+    export that match ``stale`` (a regular expression) and the new collection does not list;
+    returns (path of the .pvd, number of files of part 0)."""
     directory = Path(directory)
     try:
         directory.mkdir(parents=True, exist_ok=True)
@@ -196,13 +255,14 @@ def _write_series(directory, pvd, files, stale):
         raise ModelError("--vtk", f"cannot create the directory {directory}: {exc}") from None
     if not directory.is_dir():
         raise ModelError("--vtk", f"{directory} is not a directory")
-    entries, names = [], set()
+    entries, names, count = [], set(), 0
     try:
-        for timestep, name, text in files:
+        for timestep, part, name, text in files:
             names.add(name)
+            count += part == 0
             (directory / name).write_text(text, encoding="utf-8")
             entries.append(f"    <DataSet timestep={quoteattr(repr(timestep))} group=\"\" "
-                           f"part=\"0\" file={quoteattr(name)}/>")
+                           f"part=\"{part}\" file={quoteattr(name)}/>")
         (directory / pvd).write_text("\n".join(
             ['<?xml version="1.0"?>',
              '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
@@ -213,7 +273,7 @@ def _write_series(directory, pvd, files, stale):
                 path.unlink()
     except OSError as exc:
         raise ModelError("--vtk", f"cannot write into {directory}: {exc}") from None
-    return directory / pvd, len(entries)
+    return directory / pvd, count
 
 
 def export_vtk(results, directory, ascii=False, stem=None):
@@ -222,20 +282,28 @@ def export_vtk(results, directory, ascii=False, stem=None):
 
     Files are named ``STEM_NNNN.vtu`` and ``STEM.pvd``, STEM the results file's stem unless
     given; step files of an earlier export of STEM that the new series does not list are
-    removed. ``ascii``: ASCII data arrays instead of inline base64 binary."""
-    beams = _Beams(results)
+    removed. ``ascii``: ASCII data arrays instead of inline base64 binary. A file with rigid
+    bodies or springs gets ``STEM_bodies_NNNN.vtu`` beside, part 1 of each step in the .pvd
+    (:class:`_Rig`)."""
+    beams, rig = _Beams(results), _Rig(results)
     stem = stem or Path(str(results.file.filename)).stem
     conn, owner = _cells(beams.nodes)
-    width = max(4, len(str(beams.steps - 1)))
+    n = min(beams.steps, rig.steps)
+    width = max(4, len(str(n - 1)))
 
     def files():
-        for k in range(beams.steps):
+        for k in range(n):
             points, point_data, cell_data = beams.step(k)
             t = float(results.time[k])
-            yield t, f"{stem}_{k:0{width}d}.vtu", _vtu(points, conn, owner, point_data,
-                                                       cell_data, {"TimeValue": t}, not ascii)
+            yield t, 0, f"{stem}_{k:0{width}d}.vtu", _vtu(
+                points, [(VTK_LINE, conn)], point_data, cell_data | {"beam": owner},
+                {"TimeValue": t}, not ascii)
+            if rig:
+                yield t, 1, f"{stem}_bodies_{k:0{width}d}.vtu", _vtu(
+                    *rig.step(k), {"TimeValue": t}, not ascii, vectors="t1")
 
-    return _write_series(directory, f"{stem}.pvd", files(), re.escape(stem) + r"_[0-9]{4,}\.vtu")
+    return _write_series(directory, f"{stem}.pvd", files(),
+                         re.escape(stem) + r"_(bodies_)?[0-9]{4,}\.vtu")
 
 
 def export_modes(results, directory, ascii=False, stem=None):
@@ -266,8 +334,9 @@ def export_modes(results, directory, ascii=False, stem=None):
             fields = {"TimeValue": i + 1, "mode": i + 1} | {
                 key: getattr(found, key)[i] for key in EIGENVALUES} | {
                 "warp_scale": shape_scale(base, [phi[:, :3].real])}
-            yield i + 1, f"{stem}_mode_{i + 1:0{width}d}.vtu", _vtu(
-                np.concatenate(base), conn, owner, data, {}, fields, not ascii)
+            yield i + 1, 0, f"{stem}_mode_{i + 1:0{width}d}.vtu", _vtu(
+                np.concatenate(base), [(VTK_LINE, conn)], data, {"beam": owner}, fields,
+                not ascii)
 
     return _write_series(directory, f"{stem}_modes.pvd", files(),
                          re.escape(stem) + r"_mode_[0-9]{3,}\.vtu")

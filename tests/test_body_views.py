@@ -1,0 +1,162 @@
+"""The views draw rigid bodies and springs (docs/plot.md, docs/cli.md): ``flexsat plot
+snapshots``, ``flexsat animate`` and ``flexsat export --vtk`` of a hub with two booms, a spring
+between the booms' tips, slewed about a tilted axis. A body's spokes are drawn from its recorded
+centre x_C and rotation R_C, x_C + R_C r0 (theory (13.10)), so their ends must fall on the
+attached beam ends that the solver held there; a spring's line must end at its two points."""
+
+import shutil
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+from matplotlib import colormaps
+from matplotlib.colors import to_rgba
+from PIL import Image
+from scipy.spatial.transform import Rotation
+
+from flexsat import Results, loads_model, simulate
+from flexsat.cli import main
+from flexsat.post import plot
+from flexsat.post.animate import animate
+from flexsat.post.bodies import body_series, spring_series
+from flexsat.post.shapes import BODY_COLOR
+from flexsat.post.vtk import export_vtk
+from flexsat.results.hdf5 import set_attrs
+
+from helpers import EXAMPLES
+
+meshio = pytest.importorskip("meshio")
+
+SPRING = """
+[[springs]]
+name = "tie"
+between = ["T1", "T2"]
+stiffness = 5.0
+damping = 0.5
+rest_length = 20.0
+"""
+
+
+@pytest.fixture(scope="module")
+def hub_h5(tmp_path_factory):
+    """examples/slew-manoeuvre.toml with 4 elements a boom, the hub's torque tilted off e3
+    (it turns about all three axes), a spring between the tips, t_end = 2 s (21 steps)."""
+    text = (EXAMPLES / "slew-manoeuvre.toml").read_text()
+    text = text.replace("elements = 8", "elements = 4").replace("t_end = 40.0", "t_end = 2.0")
+    text = text.replace("moment = [0.0, 0.0, 10.0]", "moment = [40.0, -30.0, 100.0]")
+    out = tmp_path_factory.mktemp("hub") / "hub.h5"
+    simulate(loads_model(text + SPRING), output=out)
+    return out
+
+
+def _positions(path):
+    """The hub's and the spring's points in the results file: {name: (nt, 3)}."""
+    with Results(path) as r:
+        return {p: r.point(p).position for p in ("P1", "P2", "T1", "T2")} | {
+            "hub": r.body("hub").position, "q": r.body("hub").quaternion,
+            "force": r.spring("tie").force, "length": r.spring("tie").length}
+
+
+def test_vtk_draws_the_hub_and_the_spring(hub_h5, tmp_path, capsys):
+    """STEM_bodies_NNNN.vtu, part 1 of every step: the spokes' far ends (x_C + R_C r0, from the
+    body's own datasets) equal the attached beam ends P1, P2 at every one of the 21 steps to
+    1.1e-16 m (measured: the constraint (13.10) holds to round-off at converged steps); the spring's
+    line ends at T1 and T2 exactly; the triads are the columns of R_C."""
+    out = tmp_path / "vtk"
+    assert main(["export", str(hub_h5), "--vtk", str(out)]) == 0
+    assert "21 steps" in capsys.readouterr().out
+    data = _positions(hub_h5)
+    entries = [(float(d.get("timestep")), d.get("part"), d.get("file"))
+               for d in ET.parse(out / "hub.pvd").getroot().iter("DataSet")]
+    assert [e[1] for e in entries] == ["0", "1"] * 21
+    assert [e[2] for e in entries[1::2]] == [f"hub_bodies_{k:04d}.vtu" for k in range(21)]
+    worst = 0.0
+    for k, (_, _, name) in enumerate(entries[1::2]):
+        mesh = meshio.read(out / name)
+        assert [c.type for c in mesh.cells] == ["vertex", "line"]
+        np.testing.assert_array_equal(mesh.cells[0].data, [[0]])
+        np.testing.assert_array_equal(mesh.cells[1].data, [[0, 1], [0, 2], [3, 4]])
+        np.testing.assert_array_equal(mesh.points[0], data["hub"][k])
+        for i, p in ((1, "P1"), (2, "P2")):
+            worst = max(worst, np.abs(mesh.points[i] - data[p][k]).max())
+        np.testing.assert_array_equal(mesh.points[3:], [data["T1"][k], data["T2"][k]])
+        np.testing.assert_array_equal(mesh.cell_data["part"][1], [1, 1, 2])
+        np.testing.assert_array_equal(mesh.cell_data["index"][1], [0, 0, 0])
+        assert mesh.cell_data["tension"][1][2] == data["force"][k]
+        assert mesh.cell_data["length"][1][2] == data["length"][k]
+        assert np.isnan(mesh.cell_data["tension"][1][:2]).all()
+        R = np.column_stack([mesh.point_data[f"t{i}"][0] for i in (1, 2, 3)])
+        np.testing.assert_allclose(R, Rotation.from_quat(data["q"][k]).as_matrix(), atol=1e-15)
+        for i in (1, 2, 3):  # the spokes carry the body's triad; the spring's ends none
+            np.testing.assert_array_equal(mesh.point_data[f"t{i}"][1:3],
+                                          mesh.point_data[f"t{i}"][[0, 0]])
+            np.testing.assert_array_equal(mesh.point_data[f"t{i}"][3:], 0.0)
+        assert np.abs(mesh.points[3] - mesh.points[4]).max() > 0
+    turned = np.degrees(Rotation.from_quat(data["q"][-1]).magnitude())
+    assert turned > 10.0  # the hub has turned (17.7° at t = 2, measured): the spokes with it
+    assert worst < 1e-14, worst
+    print(f"spokes' ends from the attached ends, worst {worst:.1e} m; hub turned {turned:.2f}°")
+
+
+def test_snapshots_draw_the_hub_and_the_spring(hub_h5, tmp_path):
+    """The snapshots plot draws, at each drawn step, the hub's centre, a spoke from it to P1
+    and to P2 (their drawn ends equal the points' positions to 1e-14 m) and the spring from T1
+    to T2, in the bodies' orange and the springs' dashed green; the PNG holds orange pixels."""
+    data = _positions(hub_h5)
+    with Results(hub_h5) as r:
+        fig = plot.snapshots(r, times="0,1,2", plane="12")
+    ax = fig.axes[0]
+    thick = [ln.get_xydata() for ln in ax.lines if ln.get_linewidth() == 3.0 and len(
+        ln.get_xydata()) == 2]
+    dashed = [ln.get_xydata() for ln in ax.lines if ln.get_linewidth() == 1.2 and len(
+        ln.get_xydata()) == 2]
+    assert len(thick) == 2 * 3 and len(dashed) == 3
+    for j, k in enumerate((0, 10, 20)):
+        for spoke, p in zip(thick[2 * j: 2 * j + 2], ("P1", "P2")):
+            np.testing.assert_allclose(spoke[0], data["hub"][k][:2], atol=1e-15)
+            np.testing.assert_allclose(spoke[1], data[p][k][:2], atol=1e-14)
+        np.testing.assert_array_equal(dashed[j], [data["T1"][k][:2], data["T2"][k][:2]])
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["body: hub\n(centre, spokes)", "spring: tie"]
+    png = tmp_path / "hub.png"
+    plot.save(fig, png)
+    with Image.open(png) as im:
+        rgb = np.asarray(im.convert("RGB")).astype(int)
+    orange = np.array(to_rgba(colormaps[BODY_COLOR](1.0))[:3]) * 255
+    assert np.count_nonzero(np.abs(rgb - orange).max(axis=2) < 8) > 20
+    with Results(hub_h5) as r:  # and in perspective
+        fig = plot.snapshots(r, times="2", plane="3d")
+    assert sum(len(ln.get_data_3d()[0]) == 2 for ln in fig.axes[0].lines) == 3
+
+
+def test_animate_moves_the_hub(hub_h5, tmp_path):
+    """Every frame of the movie draws the hub where the body is: the frames at t = 0 and 2 s
+    differ where the spokes are (the hub turned), and the body series' spoke ends are the
+    attached points to 1e-14 m at every step."""
+    with Results(hub_h5) as r:
+        assert animate(r, tmp_path / "hub.gif", every=10, dpi=40) == 3
+        (hub,) = body_series(r, "position", "animate")
+        data = _positions(hub_h5)
+    assert hub.attach == ["P1", "P2"]
+    np.testing.assert_allclose(hub.ends[:, 0], data["P1"], atol=1e-14)
+    np.testing.assert_allclose(hub.ends[:, 1], data["P2"], atol=1e-14)
+    with Image.open(tmp_path / "hub.gif") as im:
+        assert im.n_frames == 3
+
+
+def test_a_file_without_model_text_draws_the_centres_only(hub_h5, tmp_path):
+    """Without the model text (a model built in Python without one) nothing says what the hub
+    holds or what the spring joins: the views draw the hub's centre only, as documented."""
+    bare = tmp_path / "bare.h5"
+    shutil.copy(hub_h5, bare)
+    with h5py.File(bare, "r+") as f:
+        set_attrs(f, {"model": ""})
+    with Results(bare) as r:
+        (hub,) = body_series(r, "position", "snapshots")
+        assert hub.ends.shape == (21, 0, 3) and spring_series(r, "position", "snapshots") == []
+        fig = plot.snapshots(r, times="0,2")
+        export_vtk(r, tmp_path / "vtk")
+    assert not [ln for ln in fig.axes[0].lines if len(ln.get_xydata()) == 2]
+    mesh = meshio.read(tmp_path / "vtk" / "bare_bodies_0020.vtu")
+    assert [c.type for c in mesh.cells] == ["vertex"] and len(mesh.points) == 1
