@@ -160,3 +160,29 @@ def test_a_file_without_model_text_draws_the_centres_only(hub_h5, tmp_path):
     assert not [ln for ln in fig.axes[0].lines if len(ln.get_xydata()) == 2]
     mesh = meshio.read(tmp_path / "vtk" / "bare_bodies_0020.vtu")
     assert [c.type for c in mesh.cells] == ["vertex"] and len(mesh.points) == 1
+
+
+def test_floating_observer_sees_the_body_with_its_boom(tmp_path):
+    """examples/gravity-gradient.toml (a hub with one boom on an orbit, solved in the floating
+    frame), 20 steps of 10 s: the floating observer's spoke ends, x_C − Z + R_C r0, equal the
+    attached point's relative_position at every one of the 5 written steps to 4.4e-10 m
+    (measured: the round-off of x_C − Z, the file holding the body's inertial centre at
+    |Z| = 7e6 m, ε |Z| = 1.6e-9 m), and the snapshots draw them."""
+    text = (EXAMPLES / "gravity-gradient.toml").read_text().replace("t_end = 13500.0",
+                                                                    "t_end = 200.0")
+    out = tmp_path / "gg.h5"
+    simulate(loads_model(text), output=out)
+    with Results(out) as r:
+        (hub,) = body_series(r, "relative_position", "snapshots")
+        (face,) = hub.attach
+        relative = r.point(face).relative_position
+        worst = np.abs(hub.ends[:, 0] - relative).max()
+        bound = 2.0 * np.finfo(float).eps * np.linalg.norm(r.file["frame/position"][()],
+                                                           axis=1).max()
+        fig = plot.snapshots(r, observer="floating", plane="13")
+    assert len(relative) == 5 and worst < bound, (worst, bound)
+    spokes = [ln.get_xydata() for ln in fig.axes[0].lines if ln.get_linewidth() == 3.0
+              and len(ln.get_xydata()) == 2]
+    assert len(spokes) == 5
+    np.testing.assert_allclose(spokes[-1][1], relative[-1][[0, 2]], atol=bound)
+    print(f"floating: spoke end from the attached point, worst {worst:.1e} m")
