@@ -18,6 +18,7 @@ import numpy as np
 from .errors import printable
 from .cli_linearize import add_parser as add_linearize_parser
 from .cli_schema import add_parser as add_schema_parser
+from .cli_sweep import add_parser as add_sweep_parser
 from .cli_run import cmd_recover, cmd_run
 from .mesh import build_mesh
 from .modal import reference_modes
@@ -306,6 +307,7 @@ def main(argv=None):
     p.set_defaults(func=cmd_run)
     add_linearize_parser(sub)
     add_schema_parser(sub)
+    add_sweep_parser(sub)
     p = sub.add_parser("check", help="validate a model file and print a summary")
     p.add_argument("model", help="model file (TOML)")
     p.set_defaults(func=cmd_check)

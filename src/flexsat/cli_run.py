@@ -64,7 +64,7 @@ def _refuse_the_model_as_output(model, out):
 
 def cmd_run(args):
     from .results import LockedError, ResumeError
-    from .simulation import SolverError, simulate
+    from .simulation import SolverError, is_complete, simulate
 
     model = load_model(args.model)
     build_mesh(model)  # geometry errors are input errors: report them before any output
@@ -75,7 +75,7 @@ def cmd_run(args):
     if out.exists() and not (args.resume or args.force):
         raise ModelError("-o", f"the results file {out} exists: --force overwrites it, "
                                "--resume continues it")
-    if args.resume and _complete(out, model):
+    if args.resume and is_complete(out, model):
         print(f"results: {out} is complete")
         return 0
     progress = _Progress(args.quiet, args.verbose)
@@ -107,28 +107,6 @@ def cmd_run(args):
 
 # errors of a run's results that are not the user's input: the disk, a quota, the file system
 _WRITE_FAILURES = {errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EIO}
-
-
-def _complete(out, model):
-    """Whether `out` holds the complete run of this model (its text, or one that differs only
-    in comments and layout), every step consistent (unreadable, damaged, of another model or
-    to be extended: not complete, resuming says why)."""
-    from .results import open_results
-    from .results.continuation import continuation
-    from .results.hdf5 import get_attrs
-    from .results.integrity import scan
-    from .solvers.stepping import output_steps, time_grid
-
-    due = time_grid(model.analysis)[output_steps(model.analysis)]
-    try:
-        with open_results(out) as f:
-            attrs = get_attrs(f)
-            if attrs.get("status") != "complete" or \
-                    continuation(attrs.get("model", ""), model) != "same":
-                return False
-            return scan(f, due).steps == len(due)
-    except (OSError, RuntimeError, KeyError, ValueError):  # h5py's errors of damaged metadata
-        return False  # (ResumeError is a ValueError)
 
 
 def cmd_recover(args):

@@ -19,7 +19,10 @@ from .modal import modes_about, write_modes
 from .mesh import build_mesh
 from .model import Model, load_model
 from .model.checks import check_values
-from .results import ResultsWriter
+from .results import ResultsWriter, open_results
+from .results.continuation import continuation
+from .results.hdf5 import get_attrs
+from .results.integrity import scan
 from .sensors import build_sensors, readings
 from .measures import momenta_and_kinetic_energy, node_triads, spatial_angular_velocities
 from .solvers.dynamic import DynamicSolver
@@ -266,3 +269,19 @@ def simulate(model, output=None, progress=None, resume=False):
     hooks = [] if progress is None else [
         lambda sim, result: progress(sim.k, len(sim.grid) - 1, sim.time, result)]
     return Simulation(model, output=output, resume=resume, hooks=hooks).run()
+
+
+def is_complete(path, model):
+    """Whether the results file `path` holds the complete run of this model (its text, or one
+    that differs only in comments and layout), every step consistent; unreadable, damaged, of
+    another model or to be extended: not complete (resuming says why)."""
+    due = time_grid(model.analysis)[output_steps(model.analysis)]
+    try:
+        with open_results(path) as f:
+            attrs = get_attrs(f)
+            if attrs.get("status") != "complete" or \
+                    continuation(attrs.get("model", ""), model) != "same":
+                return False
+            return scan(f, due).steps == len(due)
+    except (OSError, RuntimeError, KeyError, ValueError):  # h5py's errors of damaged metadata
+        return False  # (ResumeError is a ValueError)
