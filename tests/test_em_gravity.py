@@ -79,27 +79,30 @@ def test_discrete_gradient_tends_to_the_point_law_at_the_midpoint():
     assert np.abs(f - point).max() <= 1e-15 * np.abs(point).max()
 
 
-def test_discrete_gradient_stiffness_matches_finite_differences():
-    """−∂f/∂y at fixed y_n (theory (11.15)) against central differences, steps of 1000 km."""
-    y_n, y, mass = random_points(np.random.default_rng(4))
-    _, K, _ = midpoint(y_n, y, mass)
-    eps = 10.0
+def stiffness_error(forces, y_n, y, mass, eps=10.0):
+    """The stiffness of a discrete gradient `forces(y_n, y, mass)` → (f, K, potential) against
+    central differences of f in y at steps of eps."""
+    K = forces(y_n, y, mass)[1]
     K_fd = np.empty_like(K)
     for j in range(3):
         e = np.zeros(3)
         e[j] = eps
-        K_fd[:, :, j] = -(midpoint(y_n, y + e, mass)[0] - midpoint(y_n, y - e, mass)[0]) / \
-            (2 * eps)
-    assert rel_err(K, K_fd) < 1e-6
+        K_fd[:, :, j] = -(forces(y_n, y + e, mass)[0] - forces(y_n, y - e, mass)[0]) / (2 * eps)
+    return rel_err(K, K_fd)
+
+
+def test_discrete_gradient_stiffness_matches_finite_differences():
+    """−∂f/∂y at fixed y_n (theory (11.15)) against central differences, steps of 1000 km."""
+    assert stiffness_error(midpoint, *random_points(np.random.default_rng(4))) < 1e-6
 
 
 # ----------------------------------------------------------------------------- the term
-def midpoint_probe(frame="floating"):
+def midpoint_probe(frame="floating", **orbit):
     """The satellite with the energy-momentum scheme (set through the API: no director
-    element needed for the gravity term) at its initial conditions."""
+    element needed for the gravity term) at its initial conditions; `orbit`: [orbit] keys."""
     model = example("satellite-libration", integrator="energy-momentum",
                     interpolation="director", frame=frame)
-    model.orbit["gravity"] = "exact"
+    model.orbit.update(gravity="exact", **orbit)
     probe = Probe(model)
     DynamicSolver(probe.equations, probe.state, probe.integrator, model).set_initial_conditions()
     return probe
@@ -114,11 +117,9 @@ def random_midpoint_state(probe, rng, h=100.0):
     probe.integrator.h = h
 
 
-def test_term_tangent_matches_finite_differences():
-    """The term's tangent N_I N_J K (theory (11.15)) against central differences of its
-    residual; steps of 1 m, since the absolute positions ~7e6 m hold the differences only to
-    1e-9 m."""
-    probe = midpoint_probe()
+def term_tangent_error(probe):
+    """The gravity term's tangent against central differences of its residual at a random
+    trial, steps of 1 m."""
     random_midpoint_state(probe, np.random.default_rng(5))
     eq = probe.equations
     gravity, part = eq["gravity"], eq.slices["gravity"]
@@ -131,7 +132,14 @@ def test_term_tangent_matches_finite_differences():
 
     residual()
     K = probe.matrix(values).toarray()  # the gravity blocks alone
-    assert rel_err(K, fd_tangent(probe, 1.0, residual=residual, eps=1.0)) < 1e-6
+    return rel_err(K, fd_tangent(probe, 1.0, residual=residual, eps=1.0))
+
+
+def test_term_tangent_matches_finite_differences():
+    """The term's tangent N_I N_J K (theory (11.15)) against central differences of its
+    residual; steps of 1 m, since the absolute positions ~7e6 m hold the differences only to
+    1e-9 m."""
+    assert term_tangent_error(midpoint_probe()) < 1e-6
 
 
 @pytest.mark.parametrize("frame", ["floating", "inertial"])

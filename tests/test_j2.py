@@ -46,10 +46,10 @@ def test_acceleration_is_the_gradient_of_the_potential_in_the_textbook_form():
         assert np.abs(K - K.T).max() <= 1e-14 * np.abs(K).max()
 
 
-def inclined(law="exact", dt=20.0, t_end=100.0):
+def inclined(law="exact", dt=20.0, t_end=100.0, **analysis):
     """The body of test_gravity_torque on a circular orbit of radius R1 inclined by 50°."""
     v = np.sqrt(MU / R1)
-    return loads_model(body_text(law, dt=dt, t_end=t_end, orbit_extra=J2_KEYS,
+    return loads_model(body_text(law, dt=dt, t_end=t_end, orbit_extra=J2_KEYS, **analysis,
                                  velocity=[0.0, v * np.cos(INCLINATION),
                                            v * np.sin(INCLINATION)]))
 
@@ -132,7 +132,9 @@ def test_bad_j2_input_is_refused(extra, key, words):
     assert key in str(error.value) and words in str(error.value)
 
 
-def test_energy_momentum_schemes_refuse_j2():
-    with pytest.raises(ModelError, match="discrete gradient of J2"):
-        loads_model(body_text(integrator="energy-momentum", interpolation="director",
-                              orbit_extra=J2_KEYS))
+@pytest.mark.parametrize("integrator", ["energy-momentum", "energy-decaying"])
+def test_energy_momentum_schemes_take_j2(integrator):
+    """J2 is accepted with every integrator (its discrete gradient: test_em_j2)."""
+    model = loads_model(body_text(integrator=integrator, interpolation="director",
+                                  orbit_extra=J2_KEYS))
+    assert model.orbit["J2"] == J2 and model.analysis.integrator == integrator

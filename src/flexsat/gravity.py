@@ -15,7 +15,8 @@ With the inertial frame (Z ≡ 0) the exact point law −A_ρ μ x/|x|³ acts in
 the inertia points (two Gauss points per element and the concentrated masses).
 
 The energy–momentum scheme takes the point law's discrete gradient between the absolute
-positions of a step (theory §11.6): its work on the step is the fall of the potential exactly.
+positions of a step (theory §11.6), and J2's in the invariants |y|², z (theory (11.36)): their
+work on the step is the fall of the potential exactly.
 """
 
 import numpy as np
@@ -122,3 +123,54 @@ def j2_forces(x, Z, c, mass, law, force, stiffness):
             for j in range(3):
                 stiffness[k, i, j] += mass[k] * (K0[i, j] if law == TAYLOR2 else K[i, j])
     return potential
+
+
+@kernel
+def j2_potential(y, c, mass):
+    """Σ m U_J2(y) (11.32)."""
+    potential = 0.0
+    for k in range(y.shape[0]):
+        rr = y[k] @ y[k]
+        rn = np.sqrt(rr)
+        potential += mass[k] * 0.5 * c * (3.0 * y[k, 2] ** 2 / (rn * rr * rr) - 1.0 / (rn * rr))
+    return potential
+
+
+@kernel
+def midpoint_j2_forces(y_n, y, c, mass, force, stiffness):
+    """Add J2's discrete gradient (c = μ J2 R²) between y_n and y, f = −m (F_u (y_n + y) + F_w e3)
+    (theory (11.36)–(11.38)): its work on y − y_n is the fall of m U_J2 exactly, it has no
+    moment about e3 at the midpoint, and it is formed without differences of nearly equal
+    numbers; with its stiffness −∂f/∂y at fixed y_n (11.39). Returns Σ m U_J2(y)."""
+    for k in range(y.shape[0]):
+        a = np.sqrt(y_n[k] @ y_n[k])
+        b = np.sqrt(y[k] @ y[k])
+        w0, w1 = y_n[k, 2], y[k, 2]
+        s, ab, a2, b2 = a + b, a * b, a * a, b * b
+        P2 = a2 + ab + b2
+        P4 = a2 * a2 + a2 * ab + ab * ab + ab * b2 + b2 * b2
+        Dh = -P2 / (ab**3 * s)  # the divided differences of u^(−3/2), u^(−5/2) in u (11.37)
+        Dg = -P4 / (ab**5 * s)
+        g0, g1 = 1.0 / a**5, 1.0 / b**5
+        ww = 0.5 * (w0 * w0 + w1 * w1)
+        Fu = 0.5 * c * (3.0 * ww * Dg - Dh)  # (11.38)
+        Fw = 0.75 * c * (w0 + w1) * (g0 + g1)
+        dDh = Dh * ((a + 2.0 * b) / P2 - 3.0 / b - 1.0 / s)  # ∂/∂b, (11.39)
+        dDg = Dg * ((a2 * a + 2.0 * a2 * b + 3.0 * a * b2 + 4.0 * b2 * b) / P4 - 5.0 / b
+                    - 1.0 / s)
+        dFu_b = 0.5 * c * (3.0 * ww * dDg - dDh) / b  # along y
+        dFu_w = 1.5 * c * w1 * Dg  # along e3
+        dFw_b = -3.75 * c * (w0 + w1) * g1 / b2
+        dFw_w = 0.75 * c * (g0 + g1)
+        m = mass[k]
+        for i in range(3):
+            S = y_n[k, i] + y[k, i]
+            force[k, i] -= m * (Fu * S + (Fw if i == 2 else 0.0))
+            for j in range(3):
+                K = S * (dFu_b * y[k, j] + (dFu_w if j == 2 else 0.0))
+                if i == 2:
+                    K += dFw_b * y[k, j] + (dFw_w if j == 2 else 0.0)
+                if i == j:
+                    K += Fu
+                stiffness[k, i, j] += m * K
+    return j2_potential(y, c, mass)

@@ -224,15 +224,14 @@ def _check_orbit(m, a):
     if m.initial is not None and "velocity" in m.initial and np.any(m.initial["velocity"]):
         raise ModelError("initial.velocity", "with [orbit] the velocity of the centre of mass "
                                              "is orbit.velocity")
-    _check_j2(o, a)
+    _check_j2(o)
     if o["far_field"] == "kepler" and m.loads:
         raise ModelError("orbit.far_field", "'kepler' is the exact two-body orbit: it allows no "
                          "applied load (use 'rk4')")
 
 
-def _check_j2(o, a):
-    """J2 needs the body's radius, and perturbs the two-body orbit; the energy-momentum
-    schemes have no discrete gradient of it."""
+def _check_j2(o):
+    """J2 needs the body's radius, and perturbs the two-body orbit."""
     if o.get("J2") is None:
         if o.get("body_radius") is not None:
             raise ModelError("orbit.body_radius", "is used only with J2: give J2 or remove it")
@@ -245,9 +244,6 @@ def _check_j2(o, a):
     if o["far_field"] == "kepler":
         raise ModelError("orbit.far_field", "'kepler' is the exact two-body orbit, which J2 "
                          "perturbs (use 'rk4')")
-    if a.integrator in ("energy-momentum", "energy-decaying"):
-        raise ModelError("orbit.J2", f"integrator = '{a.integrator}' has no discrete gradient "
-                         "of J2 (use newmark or generalized-alpha)")
 
 
 def _check_gravity(m, a):

@@ -251,8 +251,7 @@ SCHEMA = {
         "reposition": Key("choice", "Repositioning of the floating frame.", default="auto",
                           choices=("auto", "never")),
         "J2": Key("float", "Zonal term J2 of the central body, pole along e3 (needs "
-                  "body_radius; not with far_field = 'kepler' nor the energy-momentum "
-                  "schemes)."),
+                  "body_radius; not with far_field = 'kepler')."),
         "body_radius": Key("float", "Equatorial radius of the central body (with J2).",
                            positive=True),
     },

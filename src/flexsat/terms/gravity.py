@@ -4,7 +4,8 @@ from collections import namedtuple
 
 import numpy as np
 
-from ..gravity import EXACT, FULL, TAYLOR2, gravity_forces, j2_forces, midpoint_gravity_forces
+from ..gravity import (EXACT, FULL, TAYLOR2, gravity_forces, j2_forces, midpoint_gravity_forces,
+                       midpoint_j2_forces)
 from ..jit import kernel
 from .kernel import Term, register
 
@@ -12,7 +13,7 @@ GravityParams = namedtuple("GravityParams", [
     "law", "mu", "j2", "mass", "N", "slot_t",  # the law, μ J2 R² and the inertia points
     "x", "force", "stiffness", "potential", "part"])  # scratch and outputs
 MidpointGravityParams = namedtuple("MidpointGravityParams", [
-    "mu", "mass", "N", "slot_t", "coefficients",  # the inertia points; the scheme's step h
+    "mu", "j2", "mass", "N", "slot_t", "coefficients",  # μ J2 R², the points; the step h
     "y_n", "y", "force", "stiffness", "potential", "part"])  # scratch and outputs
 
 
@@ -58,16 +59,22 @@ def gravity_kernel(p, s, r, values):
 @kernel
 def midpoint_gravity_kernel(p, s, r, values):
     """The point law's discrete gradient between the absolute positions y_n = Z_n + x_n and
-    y = Z + x of the step, Z_n = Z − h V (theory (11.13)); the point law at y while no step is
-    under way (initial accelerations)."""
+    y = Z + x of the step, Z_n = Z − h V (theory (11.13)), and J2's (11.36); the point law and
+    J2 at y while no step is under way (initial accelerations)."""
     h = p.coefficients[0]
     point_positions(p.N, p.slot_t, s.d, s.Z, p.y)
     if h == 0.0:
         p.potential[0] = gravity_forces(p.y, np.zeros(3), p.mu, p.mass, FULL, p.force,
                                         p.stiffness)
+        if p.j2 != 0.0:
+            p.potential[0] += j2_forces(p.y, np.zeros(3), p.j2, p.mass, FULL, p.force,
+                                        p.stiffness)
     else:
         point_positions(p.N, p.slot_t, s.d_n, s.Z - h * s.V, p.y_n)
         p.potential[0] = midpoint_gravity_forces(p.y_n, p.y, p.mu, p.mass, p.force,
+                                                 p.stiffness)
+        if p.j2 != 0.0:
+            p.potential[0] += midpoint_j2_forces(p.y_n, p.y, p.j2, p.mass, p.force,
                                                  p.stiffness)
     scatter_point_forces(p.N, p.slot_t, p.force, p.stiffness, r, p.part, values)
     return 0.0
@@ -80,7 +87,8 @@ register(MidpointGravityParams, midpoint_gravity_kernel)
 class CentralGravity(Term):
     """Tidal gravity in the floating frame (taylor2 or exact), or the full point law in the
     inertial frame, with its symmetric load stiffness N_I N_J K_g; with the energy–momentum
-    scheme the point law's discrete gradient at the absolute positions, in either frame."""
+    scheme the point law's discrete gradient at the absolute positions, in either frame; J2's
+    beside each."""
 
     name = "gravity"
 
@@ -93,7 +101,9 @@ class CentralGravity(Term):
         ip = mesh.inertia
         n = len(ip)
         self.dofs = mesh.dofs_t(ip.slot_t)  # (n, 2, 3)
-        points = (orbit["mu"] if orbit else 0.0, ip.weight * ip.rhoA, ip.N, ip.slot_t)
+        j2 = orbit["mu"] * orbit["J2"] * orbit["body_radius"] ** 2 \
+            if orbit and orbit.get("J2") else 0.0
+        points = (orbit["mu"] if orbit else 0.0, j2, ip.weight * ip.rhoA, ip.N, ip.slot_t)
         outputs = (np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros(1), np.zeros(mesh.n_dofs))
         if midpoint:
             self.kernel = midpoint_gravity_kernel
@@ -101,10 +111,7 @@ class CentralGravity(Term):
                                                 np.zeros((n, 3)), np.zeros((n, 3)), *outputs)
         else:
             self.kernel = gravity_kernel
-            j2 = orbit["mu"] * orbit["J2"] * orbit["body_radius"] ** 2 \
-                if orbit and orbit.get("J2") else 0.0
-            self.params = GravityParams(-1 if self.law is None else self.law, points[0], j2,
-                                        *points[1:],
+            self.params = GravityParams(-1 if self.law is None else self.law, *points,
                                         np.zeros((n, 3)), *outputs)
 
     @property
