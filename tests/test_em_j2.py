@@ -128,7 +128,9 @@ def inclined_satellite_run(dt=100.0):
 def test_energy_and_polar_momentum_are_conserved_with_j2():
     """Over two orbits at dt = 100 s J2's potential of the satellite changes by 6.4e6 J, its
     libration energy is 0.80 J: T + V + V_g with J2 changes by 1.3e-5 of the libration energy
-    (measured; 1.2e-5 without J2, test_em_gravity), the round-off of its terms of 4e9 J. The
+    (measured; 1.2e-5 without J2, test_em_gravity), the round-off of its terms of 4e9 J; J2's
+    gradient at the midpoint alone would miss the fall of its potential by up to 5e3 J a step,
+    4.6e4 J accumulated (its work defect along the circular orbit, computed apart). The
     polar angular momentum, 4.8e12 kg m²/s, changes by 1.2e-15 of itself (measured), while J2's
     torque changes the in-plane components by 6.2e10 (8e-3 of |L| = 7.5e12)."""
     energy, *momentum, j2_potential, libration = inclined_satellite_run()
