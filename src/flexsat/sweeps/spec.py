@@ -10,22 +10,26 @@ import numpy as np
 from ..errors import ModelError
 
 REDUCTIONS = {"final": lambda x: x[-1], "max": np.max, "min": np.min,
-              "max_abs": lambda x: np.max(np.abs(x)), "mean": np.mean}
+              "max_abs": lambda x: np.max(np.abs(x)), "mean": np.mean, "ptp": np.ptp}
 _TOP = {"model", "parameters", "metrics"}
-_METRIC_KEYS = {"dataset", "index", "reduce"}
+_METRIC_KEYS = {"dataset", "index", "reduce", "after"}
 
 
 @dataclass(frozen=True)
 class Metric:
-    """reduce(dataset[:, *index]) over the written steps of a complete case."""
+    """reduce(dataset[k, *index]) over the written steps k of a complete case at t ≥ after."""
 
     dataset: str
     index: tuple = ()
     reduce: str = "final"
+    after: float = -np.inf
 
     def __call__(self, results):
         series = np.asarray(results.file[self.dataset][()], dtype=float)
-        return float(REDUCTIONS[self.reduce](series[(slice(None),) + self.index]))
+        steps = results.time >= self.after
+        if not steps.any():
+            raise ValueError(f"no written step at t >= {self.after:g}")
+        return float(REDUCTIONS[self.reduce](series[(steps,) + self.index]))
 
 
 @dataclass(frozen=True)
@@ -84,4 +88,8 @@ def _metric(spec, where):
     if reduce not in REDUCTIONS:
         raise ModelError(f"{where}.reduce", f"must be one of {', '.join(REDUCTIONS)}, got "
                          f"{reduce!r}")
-    return Metric(spec["dataset"], tuple(index), reduce)
+    after = spec.get("after", -np.inf)
+    if isinstance(after, bool) or not isinstance(after, (int, float)):
+        raise ModelError(f"{where}.after", "must be a number: the time from which the steps "
+                         "count")
+    return Metric(spec["dataset"], tuple(index), reduce, float(after))
