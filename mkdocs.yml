@@ -12,6 +12,31 @@ theme:
 hooks:
   - docs/gen_reference.py  # on_pre_build: writes docs/reference.md
 
+# The Python API page (docs/api.md) from the docstrings; naming plugins drops the default
+# search, so it is named too.
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]  # from a checkout; an installed flexsat is found on sys.path
+          options:
+            docstring_style: null  # prose docstrings, no Args:/Returns: sections
+            extensions:
+              - docs/griffe_roles.py  # :class:`X` and the like as code
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            show_attribute_values: false  # SCHEMA is hundreds of lines
+            show_if_no_docstring: true
+            heading_level: 3
+            members_order: [__all__, source]
+            filters: ["!^_"]  # nor dunders: __init__ is merged into the class
+            merge_init_into_class: true
+            show_symbol_type_heading: true
+            show_symbol_type_toc: true
+
 # Scripts in docs/ are tools, not pages.
 exclude_docs: |
   *.py
@@ -62,6 +87,7 @@ nav:
       - Model-file reference: reference.md
       - Model files: model-format.md
       - Command line: cli.md
+      - Python API: api.md
       - Plots: plot.md
       - Results files: results.md
       - Reliability: reliability.md

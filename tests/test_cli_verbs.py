@@ -3,6 +3,7 @@
 Each verb works on a static and a dynamic results file, and bad input is one line on stderr
 with exit code 2."""
 
+import sys
 import tomllib
 import xml.etree.ElementTree as ET
 
@@ -281,15 +282,30 @@ def test_animate_bad(flying_h5, tmp_path, monkeypatch, capsys):
     one_line_error(capsys, "--fps")
     assert main(["animate", h5, "-o", str(tmp_path / "m.gif"), "--every", "0"]) == 2
     one_line_error(capsys, "--every")
+    # neither an ffmpeg on PATH nor imageio-ffmpeg (None in sys.modules: its import fails)
     monkeypatch.setattr(animate_module.shutil, "which", lambda name: None)
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
     assert main(["animate", h5, "-o", str(tmp_path / "m.mp4")]) == 2
-    one_line_error(capsys, "ffmpeg")
+    one_line_error(capsys, "ffmpeg", 'pip install "flexsat[movies]"')
     assert not list(tmp_path.iterdir())
 
 
-@pytest.mark.skipif(animate_module.shutil.which("ffmpeg") is None, reason="no ffmpeg on PATH")
-def test_animate_mp4(flying_h5, tmp_path):
+def test_animate_mp4(flying_h5, tmp_path, monkeypatch):
+    """MP4 without an ffmpeg on PATH, through imageio-ffmpeg's binary (the movies and test
+    extras): every 10th of the 151 written steps, 0, 10, ..., 150, is one of the 16 frames of
+    the H.264 movie, 0.8 s at 20 frames per second, as ffmpeg itself counts them."""
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    monkeypatch.setattr(animate_module.shutil, "which", lambda name: None)
+    assert animate_module.ffmpeg() == imageio_ffmpeg.get_ffmpeg_exe()
     movie = tmp_path / "flying.mp4"
     assert main(["animate", str(flying_h5), "-o", str(movie), "--every", "10", "--dpi",
                  "50"]) == 0
-    assert movie.stat().st_size > 0
+    assert imageio_ffmpeg.count_frames_and_secs(str(movie)) == (16, pytest.approx(0.8))
+    reader = imageio_ffmpeg.read_frames(str(movie))
+    meta = next(reader)
+    assert meta["codec"].startswith("h264") and meta["fps"] == 20.0
+    width, height = meta["size"]
+    assert width % 2 == 0 and height % 2 == 0  # yuv420p
+    frames = [np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader]
+    assert len(frames) == 16
+    assert not np.array_equal(frames[0], frames[-1])  # the beam moves

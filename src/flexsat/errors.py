@@ -31,6 +31,7 @@ class SolverError(RuntimeError):
         super().__init__(message)
 
     def describe(self):
+        """One line for the user: the step's time, its cuts, the message, the residuals."""
         cut = f" (after halving the step {self.cuts} times)" if self.cuts else ""
         return (f"step at time {self.time:g} failed{cut}: {self}; residual history "
                 + ", ".join(f"{h:.3e}" for h in self.history))

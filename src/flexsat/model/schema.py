@@ -10,6 +10,7 @@ MAX_LIST = 100_000
 MAX_STEPS = 10_000_000  # load or time steps of one analysis
 MAX_ITERATIONS = 1000
 MAX_MAGNITUDE = 1.0e50  # nor overflow the arithmetic (norms of cross products) of the checks
+"""The largest magnitude of a number in a model file: larger ones are refused."""
 
 
 @dataclass(frozen=True)
@@ -336,6 +337,10 @@ SCHEMA = {
                              "the steps of this long.", default=1.0, nonnegative=True),
     },
 }
+"""{table: {key: Key}} of every key that the reader accepts, in the order of docs/reference.md
+(generated from it); a table of named tables (``sections.*``) has the key ``*``, an array of
+tables (``[[beams]]``) the suffix ``[]``."""
 TOP_LEVEL = {"model", "sections", "points", "beams", "joints", "masses", "bodies", "loads",
              "histories", "sensors", "springs", "drivers", "wheels", "initial", "orbit", "gravity",
              "analysis", "output"}
+"""The top-level tables of a model file."""

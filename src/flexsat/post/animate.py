@@ -8,8 +8,9 @@ a modal analysis (``mode``) the frames are one period of that mode about the bas
 (:mod:`flexsat.post.modes`), with its phase in the corner; they draw the beams only.
 
 GIF through Pillow (matplotlib's PillowWriter; Pillow comes with matplotlib), MP4 through ffmpeg
-when the suffix is ``.mp4`` (an error naming ffmpeg when it is not on PATH; :class:`EncoderError`
-when it fails). Figures are made without pyplot.
+when the suffix is ``.mp4``: the one on PATH, else the binary of imageio-ffmpeg (the ``movies``
+extra), an error naming both when there is neither, :class:`EncoderError` when it fails. Figures
+are made without pyplot.
 """
 
 import logging
@@ -18,6 +19,7 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from ..errors import ModelError
@@ -55,10 +57,24 @@ def _check_output(path):
     if suffix not in FORMATS:
         raise ModelError("-o", f"{path}: unknown movie format {suffix or '(no suffix)'!r}; use "
                          f"{' or '.join(FORMATS)}")
-    if suffix == ".mp4" and shutil.which("ffmpeg") is None:
-        raise ModelError("-o", f"{path}: writing .mp4 needs ffmpeg, which is not on PATH "
-                         "(install ffmpeg, or write a .gif)")
+    if suffix == ".mp4" and ffmpeg() is None:
+        raise ModelError("-o", f"{path}: writing .mp4 needs ffmpeg, which is neither on PATH nor "
+                         'installed with imageio-ffmpeg (pip install "flexsat[movies]", install '
+                         "ffmpeg, or write a .gif)")
     return suffix
+
+
+def ffmpeg():
+    """The ffmpeg that encodes MP4: the one on PATH, else imageio-ffmpeg's binary (``pip install
+    "flexsat[movies]"``, no system package needed); None without either."""
+    on_path = shutil.which("ffmpeg")
+    if on_path is not None:
+        return on_path
+    try:
+        import imageio_ffmpeg
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):  # not installed, or a platform without its binary
+        return None
 
 
 def _writer(suffix, fps):
@@ -162,7 +178,9 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
     log.setLevel(logging.ERROR)
     try:
         # absolute: a name starting with '-' must not reach ffmpeg as an option
-        with writer.saving(fig, str(Path(output).absolute()), dpi):
+        # matplotlib's FFMpegWriter runs the ffmpeg that this rcParam names
+        encoder = {"animation.ffmpeg_path": ffmpeg()} if suffix == ".mp4" else {}
+        with rc_context(encoder), writer.saving(fig, str(Path(output).absolute()), dpi):
             for k, text in zip(drawn, labels):
                 for line, s in zip(lines, shapes):
                     if axes is None:

@@ -14,7 +14,9 @@ import h5py
 import numpy as np
 
 FORMAT = "flexsat-results"
+"""The ``format`` attribute of a results file's root."""
 FORMAT_VERSION = 1
+"""The ``format_version`` attribute: the version of the layout (docs/results.md)."""
 # gzip rather than lzf: every HDF5 reader has it; the byte shuffle makes floats compress
 FILTERS = {"compression": "gzip", "compression_opts": 1, "shuffle": True, "fletcher32": True}
 CHUNK_BYTES = 2**19  # a chunk at most this large (HDF5 caches chunks up to 1 MiB per dataset)

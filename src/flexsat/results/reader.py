@@ -152,12 +152,15 @@ class Results:
                                  f"first {steps} steps")
 
     def beam(self, name):
+        """A beam's datasets as attributes (docs/results.md, /beams/NAME)."""
         return _Group(self.file["beams"][name], len(self.time))
 
     def point(self, name):
+        """A point's datasets as attributes (docs/results.md, /points/NAME)."""
         return _Group(self.file["points"][name], len(self.time))
 
     def spring(self, name):
+        """A spring's datasets as attributes (docs/results.md, /springs/NAME)."""
         return _Group(self.file["springs"][name], len(self.time))
 
     def body(self, name):
@@ -167,10 +170,12 @@ class Results:
 
     @property
     def bodies(self):
+        """The names of the file's bodies."""
         return list(self.file["bodies"]) if "bodies" in self.file else []
 
     @property
     def springs(self):
+        """The names of the file's springs."""
         return list(self.file["springs"]) if "springs" in self.file else []
 
     def driver(self, name):
@@ -179,6 +184,7 @@ class Results:
 
     @property
     def drivers(self):
+        """The names of the file's drivers."""
         return list(self.file["drivers"]) if "drivers" in self.file else []
 
     def wheel(self, name):
@@ -187,14 +193,17 @@ class Results:
 
     @property
     def wheels(self):
+        """The names of the file's wheels."""
         return list(self.file["wheels"]) if "wheels" in self.file else []
 
     @property
     def beams(self):
+        """The names of the file's beams."""
         return list(self.file["beams"]) if "beams" in self.file else []
 
     @property
     def points(self):
+        """The names of the file's points."""
         return list(self.file["points"]) if "points" in self.file else []
 
     def _series(self, group):
@@ -213,9 +222,11 @@ class Results:
 
     @property
     def solver(self):
+        """{"iterations", "residual": (nt,) arrays}: the Newton iterations and residual per step."""
         return self._series("solver")
 
     def close(self):
+        """Close the file (``with Results(path) as r:`` does it at the end)."""
         self.file.close()
 
     def __enter__(self):
