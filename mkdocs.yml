@@ -64,6 +64,7 @@ nav:
   - Home: index.md
   - User guide: user-guide.md
   - Troubleshooting: troubleshooting.md
+  - Parameter sweeps: sweeps.md
   - Gallery:
       - gallery/index.md
       - bend45: gallery/bend45.md

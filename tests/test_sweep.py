@@ -22,7 +22,7 @@ from flexsat.cli import main
 from flexsat.errors import ModelError
 from flexsat.results import open_results
 
-from helpers import flying_beam, stored_datasets
+from helpers import EXAMPLES, flying_beam, stored_datasets
 
 GRID = {"sections.beam.GJ": [400.0, 500.0], "analysis.dt": [0.1, 0.05]}
 TIP = {"tip_e1": lambda r: float(r.beam("beam").position[-1, -1, 0])}
@@ -176,3 +176,31 @@ def test_a_scheduler_and_two_workers_as_processes(tmp_path):
             p.terminate()
         for p in procs:
             p.wait(timeout=30)
+
+
+def test_the_boom_thickness_example(tmp_path, client):
+    """The example's grid and metrics (examples/sweep-boom-thickness.py) on its slew shortened
+    to 22 s at dt = 0.05: four valid cases (walls 1, 2, 4, 7 mm), and a thicker, heavier boom
+    slews the craft less far (measured 52.5°, 47.0°, 39.2°, 31.4°... see the docstring numbers
+    of the full example on its gallery page); the CLI's sweep file checks."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("sweep_example", EXAMPLES /
+                                                  "sweep-boom-thickness.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    text = (EXAMPLES / "slew-manoeuvre.toml").read_text()
+    base = tmp_path / "slew.toml"
+    base.write_text(text.replace("t_end = 40.0", "t_end = 22.0").replace("dt = 0.02",
+                                                                         "dt = 0.05"))
+    frame = flexsat.sweep(base, example.PARAMETERS, client=client, output=tmp_path / "out",
+                          metrics=example.METRICS)
+    print(frame[["slew_deg", "residual_tip_mm"]])
+    assert (frame["status"] == "complete").all()
+    assert np.all(np.diff(frame["slew_deg"]) < 0)
+    assert np.all(frame["residual_tip_mm"] > 0)
+    sweep_file = EXAMPLES / "sweeps" / "sweep-boom-thickness.toml"
+    from flexsat.sweeps.spec import read_sweep
+    spec = read_sweep(sweep_file)
+    assert len(flexsat.sweeps.check_cases(spec.model, spec.parameters)) == 4
+    assert set(spec.metrics) == {"residual_hub_rate", "tip_e2"}
