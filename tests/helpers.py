@@ -228,6 +228,14 @@ def random_step(sys, rng):
     s.frame_acceleration[...] = [0.3, -0.1, 0.2]
 
 
+def random_state(sys, rng):
+    """A random configuration (statics) or a random step under way (with an integrator)."""
+    if sys.integrator is None:
+        randomize(sys, rng)
+    else:
+        random_step(sys, rng)
+
+
 def fd_tangent(sys, t, residual=None, eps=1e-6, also=()):
     """Central differences of the residual on the free DOFs, with additive translation and
     multiplicative (spatial) rotation perturbations, through the configuration update.

@@ -8,8 +8,7 @@ import pytest
 
 from flexsat import loads_model
 
-from helpers import history, random_step, randomize, rel_err, section, series, system, \
-    term_tangents
+from helpers import history, random_state, rel_err, section, series, system, term_tangents
 
 M1, M2 = 2.0, 3.0  # the concentrated masses
 ROD = 1e-4  # mass of each of the short stiff rods that carry them (rhoA 1e-3, length 0.1)
@@ -148,11 +147,7 @@ def test_tangent_is_exact(analysis):
     the geometric part, and in a step under way the damping through the scheme's closed form
     of the velocities (Newmark family) or the discrete gradient (energy-momentum schemes)."""
     sys = system(tangent_model(analysis))
-    rng = np.random.default_rng(3)
-    if sys.integrator is None:
-        randomize(sys, rng)
-    else:
-        random_step(sys, rng)
+    random_state(sys, np.random.default_rng(3))
     K, fd = term_tangents(sys, "springs")
     assert rel_err(K, fd) < 1e-8
     if sys.integrator is not None:  # no step under way: the elastic point law alone

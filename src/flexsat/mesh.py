@@ -113,7 +113,7 @@ class Mesh:
     n_rot: int
     beams: dict  # name -> BeamNodes
     points: dict  # point name -> translation slot
-    point_rot: dict  # point name -> {beam name: rotation slot}
+    point_rot: dict  # point name -> {beam name (None: no beam end there): rotation slot}
     # elements
     conn_t: np.ndarray  # (ne, 2) translation slots
     conn_r: np.ndarray  # (ne, 2) rotation slots
@@ -181,6 +181,10 @@ class Mesh:
         if found.size:
             return (f"body {b.names[found[0]]!r} "
                     f"({'rotation' if rotation else 'translation'} e{dof % 3 + 1})")
+        for name, rots in self.point_rot.items():  # a body's point that no beam end occupies
+            if None in rots and slot == (rots[None] if rotation else self.points[name]):
+                return f"point {name!r} ({'rotation' if rotation else 'translation'} " \
+                    f"e{dof % 3 + 1})"
         return f"DOF {dof}"
 
     def point_of(self, name, beam=None):
@@ -193,6 +197,8 @@ class Mesh:
                 np.array([0.0, 0.0, 0.0, 1.0])
         slot_t, rots = self.points[name], self.point_rot[name]
         beam = beam or next(iter(rots))  # a moment at a hinge names its beam (model check)
+        if beam is None:  # a body's point that no beam end occupies: it turns with the body
+            return slot_t, rots[None], np.array([0.0, 0.0, 0.0, 1.0])
         nodes = self.beams[beam]
         return slot_t, rots[beam], nodes.q0[0] if nodes.slot_t[0] == slot_t else nodes.q0[-1]
 
@@ -306,6 +312,11 @@ def build_mesh(model):
         sec += [model.sections[b.section]] * (k - 1)
         beams[b.name] = BeamNodes(b.name, st, sr, qb, np.arange(first, first + k - 1))
 
+    # a body's point that no beam end occupies: slots of its own, held to the body (§13.5)
+    for p in (p for b in model.bodies for p in b.attach if p not in point_slot):
+        point_slot[p], point_rot[p] = len(X), {None: n_rot}
+        X.append(model.points[p])
+        n_rot += 1
     # every body: a translation slot at its centre and a rotation slot of its own
     body_t = np.arange(len(X), len(X) + len(model.bodies))
     body_r = np.arange(n_rot, n_rot + len(model.bodies))
@@ -337,10 +348,13 @@ def build_mesh(model):
     revolute_joints = [j for j in model.joints if j.type == "revolute"]
     rhoA, J = np.array([s.rhoA for s in sec]), np.array([s.J for s in sec])
     # the concentrated inertia points: the masses at their points, the bodies at their centres
+    # (a mass at a body: at the body's centre, turning with it)
     masses = model.masses + model.bodies
-    mass_t = np.array([point_slot[ms.at] for ms in model.masses] + list(body_t), int)
-    mass_r = np.array([next(iter(point_rot[ms.at].values())) for ms in model.masses]
-                      + list(body_r), int)
+    names = [b.name for b in model.bodies]
+    at = [(body_t[names.index(ms.at)], body_r[names.index(ms.at)]) if ms.at in names else
+          (point_slot[ms.at], next(iter(point_rot[ms.at].values()))) for ms in model.masses]
+    mass_t = np.array([s for s, _ in at] + list(body_t), int)
+    mass_r = np.array([r for _, r in at] + list(body_r), int)
     mass_J = np.array([np.zeros((3, 3)) if ms.inertia is None else ms.inertia
                        for ms in masses]).reshape(-1, 3, 3)
     ng = len(GAUSS_XI)

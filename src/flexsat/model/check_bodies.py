@@ -19,7 +19,8 @@ def check_bodies(m, check_name):
             raise ModelError(f"{where}.name", f"a body named {b.name!r} already exists")
         if b.name in m.points:
             raise ModelError(f"{where}.name", f"{b.name!r} already names a point: a body's name "
-                             "stands for its centre in [[loads]] and [[sensors]]")
+                             "stands for its centre in [[loads]], [[sensors]], [[springs]] and "
+                             "[[masses]]")
         names.add(b.name)
         sym = 0.5 * (b.inertia + b.inertia.T)
         if not np.allclose(b.inertia, sym, rtol=1e-12, atol=1e-12 * np.abs(sym).max()) or \

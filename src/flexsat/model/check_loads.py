@@ -31,20 +31,26 @@ def check_at(m, beams, item, where, bodies):
                                               f"{item.at!r}")
 
 
-def check_springs(m):
-    """Points that exist and differ, unique names (default spring1, spring2, ...). Two points
-    never coincide (checked above): every spring has a line of action in the reference."""
+def check_springs(m, bodies, tol):
+    """Points or bodies that exist, unique names (default spring1, spring2, ...), and two ends
+    apart by more than `tol` in the reference (a point, or a body's centre): every spring has
+    a line of action there."""
     names = set()
+    centers = {b.name: b.center for b in m.bodies}
     for i, sp in enumerate(m.springs, 1):
         where = f"springs[{i}]"
         unique_name(sp, "spring", i, names, where)
         for p in sp.between:
-            if p not in m.points:
-                raise ModelError(f"{where}.between", f"no point named {p!r} in [points]")
+            if p not in m.points and p not in bodies:
+                raise ModelError(f"{where}.between", f"no point or body named {p!r}")
         a, b = sp.between
         if a == b:
-            raise ModelError(f"{where}.between", f"joins point {a!r} to itself: a spring needs "
-                                                 "two different points")
+            raise ModelError(f"{where}.between", f"joins {a!r} to itself: a spring needs two "
+                                                 "different points or bodies")
+        xa, xb = (centers[p] if p in bodies else m.points[p] for p in sp.between)
+        if np.linalg.norm(np.asarray(xb) - xa) <= tol:
+            raise ModelError(f"{where}.between", f"{a!r} and {b!r} coincide in the reference: "
+                                                 "the spring would have no line of action")
 
 
 def _check_control_law(m, ld, where):

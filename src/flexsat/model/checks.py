@@ -128,9 +128,11 @@ def check_model(m):
             np.cross(np.cross(a - b.arc_center, c - b.arc_center), a - b.arc_center)
         if reference_triad(axis / np.linalg.norm(axis), b.t1) is None:
             raise ModelError(f"{where}.t1", "is parallel to the beam axis")
+    used |= {p for b in m.bodies for p in b.attach}  # a body's point: slots of its own
     for name in m.points:
         if name not in used:
-            raise ModelError(f"points.{name}", "no beam starts or ends at this point")
+            raise ModelError(f"points.{name}", "no beam starts or ends at this point, and no "
+                                               "body attaches it")
     pts = list(m.points.items())
     coords = np.array([p for _, p in pts])
     for i in range(len(pts)):
@@ -157,8 +159,8 @@ def check_model(m):
         elif j.axis is not None:
             raise ModelError(f"joints[{i}].axis", "only a revolute joint takes an axis")
     for i, ms in enumerate(m.masses, 1):
-        if ms.at not in m.points:
-            raise ModelError(f"masses[{i}].at", f"no point named {ms.at!r} in [points]")
+        if ms.at not in m.points and ms.at not in {b.name for b in m.bodies}:
+            raise ModelError(f"masses[{i}].at", f"no point or body named {ms.at!r}")
         if ms.inertia is not None:
             sym = 0.5 * (ms.inertia + ms.inertia.T)
             if not np.allclose(ms.inertia, sym, rtol=1e-12, atol=1e-12 * np.abs(sym).max()) \
@@ -177,7 +179,7 @@ def check_model(m):
     for i, ld in enumerate(m.loads, 1):
         check_load(m, ld, f"loads[{i}]", bodies)
     check_sensors(m, bodies)
-    check_springs(m)
+    check_springs(m, bodies, scale * GEOMETRY_TOL)
     check_drivers(m)
     check_wheels(m, bodies)
     _check_analysis(m)

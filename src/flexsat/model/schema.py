@@ -121,9 +121,11 @@ SCHEMA = {
                     "reference configuration."),
     },
     "masses[]": {
-        "at": Key("str", "Point carrying the mass.", required=True),
+        "at": Key("str", "Point carrying the mass, or a body (the mass and inertia are added to "
+                  "the body's, at its centre).", required=True),
         "mass": Key("float", "Concentrated mass.", default=0.0, nonnegative=True),
-        "inertia": Key("mat3", "Rotary inertia about the point, reference frame."),
+        "inertia": Key("mat3", "Rotary inertia about the point (a body's centre), reference "
+                       "frame."),
     },
     "bodies[]": {
         "name": Key("str", "Unique body name (/bodies/NAME in the results; a load or sensor "
@@ -133,7 +135,9 @@ SCHEMA = {
         "inertia": Key("mat3", "Inertia tensor about the centre, global axes (reference "
                        "configuration).", required=True),
         "attach": Key("names", "Points rigidly attached to the body (beam ends there move with "
-                      "it; they need not coincide with the centre).", required=True),
+                      "it; they need not coincide with the centre, nor be beam ends: a point "
+                      "that no beam end occupies is a point of the body, for a spring, mass, "
+                      "load, sensor or wheel).", required=True),
     },
     "loads[]": {
         "at": Key("str", "Point of a point load, or a body (the load acts at its centre)."),
@@ -173,14 +177,15 @@ SCHEMA = {
         "between": Key("names2", "The two points A, B joined by the spring-damper, [\"A\", "
                        "\"B\"]: its tension T = stiffness (l - rest_length) + damping dl/dt acts "
                        "along the line from A to B, l = |x_B - x_A| (positive: pulling them "
-                       "together).", required=True),
+                       "together). Either may name a body: the spring acts at its centre.",
+                       required=True),
         "stiffness": Key("float", "Spring constant k (force per length).", required=True,
                          nonnegative=True),
         "damping": Key("float", "Dashpot constant c (force per speed of elongation); dynamic "
                        "analyses (a modal analysis and `flexsat linearize` take it in D).",
                        default=0.0, nonnegative=True),
         "rest_length": Key("float", "Unstretched length l0 (default: the reference distance "
-                           "of the two points).", nonnegative=True),
+                           "of the two points or centres).", nonnegative=True),
         "name": Key("str", "Name in the results, /springs/NAME (default spring1, spring2, ... "
                     "in file order)."),
     },

@@ -1,5 +1,5 @@
-"""Translational spring–dampers between two points (theory §16.9): the tension
-T = k (ℓ − ℓ0) + c ℓ̇ along the line e = (x_B − x_A)/ℓ, with its exact tangent.
+"""Translational spring–dampers between two points or bodies' centres (theory §16.9): the
+tension T = k (ℓ − ℓ0) + c ℓ̇ along the line e = (x_B − x_A)/ℓ, with its exact tangent.
 
 The rate ℓ̇ = e·(v_B − v_A) takes the velocities of the integrator's closed form of the trial
 configuration (v = c_vel (d − d_n) + v⁰, affine in the trial positions), so its tangent is
@@ -137,7 +137,8 @@ class Springs(Term):
         springs = model.springs
         n = len(springs)
         self.names = [sp.name for sp in springs]
-        self.slots = np.array([[mesh.points[p] for p in sp.between] for sp in springs],
+        # a point's translation slot, or a body's centre (held to its points, theory §13.5)
+        self.slots = np.array([[mesh.point_of(p)[0] for p in sp.between] for sp in springs],
                               int).reshape(n, 2)
         self.k = np.array([sp.stiffness for sp in springs], float)
         self.c = np.array([sp.damping for sp in springs], float)
