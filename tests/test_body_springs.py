@@ -90,8 +90,9 @@ def test_modal_frequency_is_the_closed_form(end, extra, omega):
 
 
 def tangent_model(analysis):
-    """Both kinds of ends at once: a damped spring H–hub and a damped spring hub–P2 (a second
-    point of the body that no beam end occupies) to a point Q of a free rod, far from rest."""
+    """Both kinds of ends at once, damped and far from rest: a spring H–hub (the body's centre)
+    and a spring from a point Q of a free rod to P2, a second point of the body that no beam
+    end occupies."""
     extra = ('\n[[springs]]\nbetween = ["Q", "P2"]\nstiffness = 7.0\ndamping = 0.3\n'
              '[[beams]]\nname = "rod"\nfrom = "Q"\nto = "R"\nsection = "s"\nelements = 2\n')
     text = body_on_spring("hub", analysis, extra, rest_length=0.4)
@@ -181,3 +182,19 @@ def test_a_wheel_at_a_bodys_point_turns_the_body_as_one_in_the_body():
                    "bodies/hub/rotation") for at in ("P", "hub")]
     assert np.ptp(runs[0][:, 2]) > 1e-2
     assert np.abs(runs[0] - runs[1]).max() < 1e-12
+
+
+def test_linear_model_of_a_body_on_a_spring_at_its_point():
+    """`flexsat linearize` with the input a force and the sensor at P (no beam end there): the
+    state-space model lives on the attachment's admissible motions (G basis 1.2e-16 of G) and
+    its one oscillation is the closed form's ω² = k (1/m + A²/I₃₃), to 4.4e-16."""
+    from flexsat.statespace import linear_model
+
+    extra = ('[[loads]]\nat = "P"\nforce = [1.0, 0.0, 0.0]\ninput = "push"\n'
+             '[[sensors]]\nname = "attitude"\nat = "P"\nquantity = "rotation"\n')
+    linear = linear_model(loads_model(body_on_spring("P", 'type = "modal"\nmodes = 6', extra)))
+    assert np.abs(linear.G @ linear.basis).max() < 1e-14 * np.abs(linear.G).max()
+    ev = np.linalg.eigvals(linear.A)
+    found = ev.imag[ev.imag > 1e-6]
+    assert found.size == 1
+    assert abs(found[0] / np.sqrt(K * (1 / M + A ** 2 / J33)) - 1) < 1e-10
