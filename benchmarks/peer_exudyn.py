@@ -127,6 +127,15 @@ def hat(t):
     return float(np.interp(t, HAT_T, HAT_VALUE))
 
 
+def exudyn_section(c):
+    """Exudyn's section of flexsat's keys `c`: its (x, y, z) is flexsat's (t3, t1, t2)."""
+    section = exudyn.BeamSection()
+    section.stiffnessMatrix = np.diag([c["EA"], c["GA1"], c["GA2"], c["GJ"], c["EI1"], c["EI2"]])
+    section.inertia = np.diag([c["rhoJ3"], c["rhoJ1"], c["rhoJ2"]])
+    section.massPerLength = c["rhoA"]
+    return section
+
+
 def exudyn_model(elements, dt, t_end, path, every_step=True):
     """The same beam in Exudyn; returns (mbs, simulation settings, node B)."""
     system = exudyn.SystemContainer()
@@ -135,11 +144,7 @@ def exudyn_model(elements, dt, t_end, path, every_step=True):
     nodes = [mbs.AddNode(items.NodeRigidBodyRotVecLG(
         referenceCoordinates=list(A + (B - A) * i / elements) + rotvec))
         for i in range(elements + 1)]
-    section = exudyn.BeamSection()
-    c = SECTION
-    section.stiffnessMatrix = np.diag([c["EA"], c["GA1"], c["GA2"], c["GJ"], c["EI1"], c["EI2"]])
-    section.inertia = np.diag([c["rhoJ3"], c["rhoJ1"], c["rhoJ2"]])
-    section.massPerLength = c["rhoA"]
+    section = exudyn_section(SECTION)
     length = np.linalg.norm(B - A) / elements
     for n0, n1 in zip(nodes[:-1], nodes[1:]):
         mbs.AddObject(items.ObjectBeamGeometricallyExact(nodeNumbers=[n0, n1], length=length,
@@ -150,13 +155,18 @@ def exudyn_model(elements, dt, t_end, path, every_step=True):
     mbs.AddLoad(items.LoadTorqueVector(markerNumber=marker, loadVector=MOMENT, bodyFixed=False,
                                        loadVectorUserFunction=lambda mbs, t, m: MOMENT * hat(t)))
     mbs.Assemble()
+    return mbs, exudyn_settings(dt, t_end, path, dt if every_step else t_end), nodes[-1]
 
+
+def exudyn_settings(dt, t_end, path, write_period, spectral_radius=1.0):
+    """Generalized-α (on the Lie group for Lie-group nodes), modified Newton, sparse LU on one
+    thread, the coordinates written every `write_period` in double precision to `path`."""
     settings = exudyn.SimulationSettings()
     ti = settings.timeIntegration
     ti.endTime = t_end
     ti.numberOfSteps = int(round(t_end / dt))
     ti.verboseMode = 0
-    ti.generalizedAlpha.spectralRadius = 1.0
+    ti.generalizedAlpha.spectralRadius = spectral_radius
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = 1e-6
     settings.linearSolver.solverType = exudyn.LinearSolverType.EigenSparse
@@ -165,9 +175,9 @@ def exudyn_model(elements, dt, t_end, path, every_step=True):
     out.file.name = path
     out.file.binary = True
     out.precision = 16  # doubles, like flexsat's float64 results
-    out.file.writePeriod = dt if every_step else t_end
+    out.file.writePeriod = write_period
     out.sensors.active = False
-    return mbs, settings, nodes[-1]
+    return settings
 
 
 def run_exudyn(elements, dt, t_end, path, every_step=True):

@@ -375,3 +375,25 @@ def test_tangent_after_the_drivers_increment_is_the_derivative_of_the_residual(i
     err = rel_err(tangent(probe, t), fd_tangent(probe, t))
     print(err)
     assert err < 1e-6
+
+
+def test_spin_up_converges_at_second_order_in_the_mesh():
+    """The shipped spin-up over its first 4 s (dt = 0.01): the tip's transverse deflection in
+    the hub frame on 4, 8, 16 elements (-0.33997, -0.34168, -0.34212 m at t = 4 s) converges
+    at order 2 in the element length: measured max over the run of the successive
+    differences 1.96e-3, 5.07e-4 m (order 1.95; at t = 4 s 1.71e-3, 4.45e-4 m: 1.94; the
+    step's own error, 2.6e-5 m at dt = 0.01, is 5 % of the finer difference)."""
+    from helpers import example
+    runs = []
+    for n in (4, 8, 16):
+        model = example("spin-up", t_end=4.0, dt=0.01, output_every=1)
+        model.beams[0].elements = n
+        t, records, _ = history(model)
+        tip = series(records, "beams/beam/position")[:, -1]
+        p = series(records, "drivers/hub/angle")
+        runs.append(-np.sin(p) * tip[:, 0] + np.cos(p) * tip[:, 1])
+    diffs = np.abs(np.diff(runs, axis=0)).max(axis=1)
+    ends = np.abs(np.diff(np.array(runs)[:, -1]))
+    rate = np.log2(diffs[0] / diffs[1])
+    print(np.array(runs)[:, -1], diffs, ends, rate, np.log2(ends[0] / ends[1]))
+    assert abs(rate - 2) < 0.2, (diffs, rate)
