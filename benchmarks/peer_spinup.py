@@ -113,8 +113,10 @@ def exudyn_model(elements, dt, t_end, path):
     mbs.Assemble()
 
     settings = exudyn_settings(dt, t_end, path, dt, model.analysis.rho_inf)
+    newton = settings.timeIntegration.newton
+    newton.relativeTolerance = 1e-8  # 1e-6 moves w by 1.5e-4 m: the finest steps' differences
     # N: above the residual's round-off (1.5e-7 on 40 elements; the default 1e-10 stalls)
-    settings.timeIntegration.newton.absoluteTolerance = 1e-5
+    newton.absoluteTolerance = 1e-5
     return mbs, settings, nodes[0], nodes[-1], angle, triad, axis
 
 
