@@ -238,8 +238,8 @@ def test_spin_up_ends_on_the_centrifugally_stiffened_static_solution():
     """The shipped spin-up (to 6 rad/s in 15 s, then held to 20 s): after the spin-up the
     tip's mean radial stretch in the hub frame is the static solution in the frame spinning at
     6 rad/s ([analysis] spin; itself ρA Ω² L³/(3 EA) = 5.1429e-4 m to 1e-4): measured
-    5.1409e-4 m against 5.1432e-4 m (4e-4 of it), and the tip deflection normal to the beam,
-    which peaked at -0.5767 m at t = 6.78 s, is left oscillating about 0 within ±4.36e-3 m.
+    5.1421e-4 m against 5.1432e-4 m (2e-4 of it), and the tip deflection normal to the beam,
+    which peaked at -0.5747 m at t = 6.77 s, is left oscillating about 0 within ±3.87e-3 m.
     The hub follows the closed-form angle of its formula history: the recorded angle to
     7.1e-15 rad and the hub's triad, exp[φ(t) e3^] Λ0, to 8.8e-15 rad (of angles up to 75 rad)."""
     static = loads_model(kane_beam('type = "static"\nspin = [0.0, 0.0, 6.0]\nsteps = 2',
@@ -275,8 +275,8 @@ def hub_angle(t):
 
 def test_spin_up_converges_at_second_order_in_dt():
     """The shipped spin-up (energy-decaying scheme) over its first 4 s: the tip's transverse
-    deflection in the hub frame at t = 4 s, dt = 0.04, 0.02, 0.01 (-0.34204, -0.34193,
-    -0.34191 m) converges at order 2 (measured differences 1.06e-4, 2.57e-5 m: 2.04)."""
+    deflection in the hub frame at t = 4 s, dt = 0.04, 0.02, 0.01 (-0.34232, -0.34222,
+    -0.34219 m) converges at order 2 (measured differences 1.07e-4, 2.62e-5 m: 2.03)."""
     from helpers import example
     values = []
     for dt in (0.04, 0.02, 0.01):

@@ -5,12 +5,14 @@ worker of a local Dask cluster, and the time-step check of the result.
     python sweep-boom-thickness.py [DIR [FIGURE.png]]   (default: sweep-boom-thickness/,
                                                          sweep-boom-thickness.png)
 
-The same sweep from the command line is sweep-boom-thickness.toml beside this script
-(`flexsat sweep sweep-boom-thickness.toml --converge`). A thicker wall raises the booms'
-bending stiffness (∝ wall) a little faster than their mass, so their first frequency grows
-slowly, but it also adds inertia: the craft slews less far under the same ±10 N m, and the
-tips vibrate with what the bang-bang torque leaves in them. The figure shows the slew angle
-and the residual tip vibration against the wall, with their change at dt/2.
+The same sweep from the command line is sweeps/sweep-boom-thickness.toml beside this script
+(`flexsat sweep sweeps/sweep-boom-thickness.toml --converge`). A thicker wall adds bending
+stiffness and mass nearly in proportion (the booms' first frequency even falls a little, as
+I/A = (D² + d²)/16 does), but it adds inertia: the craft slews less far under the same
+±10 N m, and the tips keep what the bang-bang torque leaves in them, which depends on how the
+10 s half-periods of the torque fall against the booms' period. The figure shows the slew
+angle and the residual tip vibration against the wall, each also at dt/2: the vibration moves
+by up to 9 % when dt is halved, the angle by less than 1e-3 (docs/gallery/slew-manoeuvre.md).
 """
 import sys
 from pathlib import Path
