@@ -16,9 +16,10 @@ mode shapes about the last written step (:mod:`.modes`). One process writes a fi
 from .hdf5 import FORMAT, FORMAT_VERSION, DamagedResults, DiskFull, open_results
 from .integrity import recover
 from .lock import LockedError, WriterLock, writer_of
-from .reader import Results
+from .reader import Results, UnknownName
 from .continuation import ResumeError
 from .writer import ResultsWriter
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "DamagedResults", "DiskFull", "LockedError", "Results",
-           "ResultsWriter", "ResumeError", "WriterLock", "open_results", "recover", "writer_of"]
+           "ResultsWriter", "ResumeError", "UnknownName", "WriterLock", "open_results", "recover",
+           "writer_of"]

@@ -6,6 +6,14 @@ import h5py
 from .hdf5 import FORMAT, DamagedResults, get_attrs, open_results
 from .integrity import time_prefix
 from .modes import read_modes
+from .tables import read_steps as _read, to_dataframe, to_xarray
+
+
+class UnknownName(KeyError):
+    """A name the results file does not hold; the message lists the names it does."""
+
+    def __str__(self):
+        return str(self.args[0]) if self.args else ""
 
 
 def _members(file, path):
@@ -98,13 +106,7 @@ class _Group:
         except KeyError:
             raise AttributeError(f"{self._g.name} has no dataset {name!r} (it has "
                                  f"{', '.join(self._names())})") from None
-        try:
-            if ds.maxshape and ds.maxshape[0] is None and self._steps is not None:
-                return ds[:self._steps]  # a time series: the steps that /time claims
-            return ds[()]
-        except (OSError, RuntimeError) as exc:
-            raise DamagedResults(f"{ds.name} cannot be read: the file is damaged ({exc}); "
-                                 "flexsat recover keeps its readable steps") from None
+        return _read(ds, self._steps)
 
     def _names(self):
         names = list(self._g)
@@ -151,51 +153,68 @@ class Results:
             raise DamagedResults(f"the file is damaged: {why}; flexsat recover keeps its "
                                  f"first {steps} steps")
 
+    def _member(self, group, name, kind):
+        """The member `name` of group `group`; UnknownName listing the file's names if none."""
+        names = _members(self.file, group)
+        if name not in names:
+            held = f"{group}: {', '.join(names)}" if names else f"it has no {group}"
+            raise UnknownName(f"no {kind} {name!r} in {self.file.filename} ({held})")
+        return self.file[group][name]
+
+    def _group(self, group, name, kind):
+        return _Group(self._member(group, name, kind), len(self.time))
+
     def beam(self, name):
-        return _Group(self.file["beams"][name], len(self.time))
+        """A beam's series (nt, k, ...) and reference (k, 3)."""
+        return self._group("beams", name, "beam")
 
     def point(self, name):
-        return _Group(self.file["points"][name], len(self.time))
+        """A point's position and relative_position (nt, 3)."""
+        return self._group("points", name, "point")
 
     def spring(self, name):
-        return _Group(self.file["springs"][name], len(self.time))
+        """A spring's length and force (tension) (nt,)."""
+        return self._group("springs", name, "spring")
 
     def body(self, name):
         """A body's series: position, rotation (x y z w, from the reference), velocity,
         angular_velocity (spatial)."""
-        return _Group(self.file["bodies"][name], len(self.time))
-
-    @property
-    def bodies(self):
-        return list(self.file["bodies"]) if "bodies" in self.file else []
-
-    @property
-    def springs(self):
-        return list(self.file["springs"]) if "springs" in self.file else []
+        return self._group("bodies", name, "body")
 
     def driver(self, name):
         """A driver's force, moment (nt, 3) and angle (nt,)."""
-        return _Group(self.file["drivers"][name], len(self.time))
-
-    @property
-    def drivers(self):
-        return list(self.file["drivers"]) if "drivers" in self.file else []
+        return self._group("drivers", name, "driver")
 
     def wheel(self, name):
         """A wheel's series: .speed (relative to its carrier), .momentum (η)."""
-        return _Group(self.file["wheels"][name], len(self.time))
+        return self._group("wheels", name, "wheel")
 
-    @property
-    def wheels(self):
-        return list(self.file["wheels"]) if "wheels" in self.file else []
+    def sensor(self, name):
+        """A sensor's readings, (nt, 3), or (nt, 4) quaternions x y z w of a rotation."""
+        return _read(self._member("sensors", name, "sensor"), len(self.time))
 
-    @property
-    def beams(self):
-        return list(self.file["beams"]) if "beams" in self.file else []
+    def input(self, name):
+        """A program input's value over the step ending at each time (nt,)."""
+        return _read(self._member("inputs", name, "input"), len(self.time))
 
-    @property
-    def points(self):
-        return list(self.file["points"]) if "points" in self.file else []
+    beams = property(lambda self: _members(self.file, "beams"), doc="The beams' names.")
+    points = property(lambda self: _members(self.file, "points"), doc="The points' names.")
+    springs = property(lambda self: _members(self.file, "springs"), doc="The springs' names.")
+    bodies = property(lambda self: _members(self.file, "bodies"), doc="The bodies' names.")
+    drivers = property(lambda self: _members(self.file, "drivers"), doc="The drivers' names.")
+    wheels = property(lambda self: _members(self.file, "wheels"), doc="The wheels' names.")
+    sensors = property(lambda self: _members(self.file, "sensors"), doc="The sensors' names.")
+    inputs = property(lambda self: _members(self.file, "inputs"), doc="The inputs' names.")
+
+    def to_xarray(self):
+        """Every time series as an xarray.Dataset (:func:`flexsat.results.tables.to_xarray`):
+        variables named by their path, dims time, node_BEAM, element_BEAM, component, ..."""
+        return to_xarray(self)
+
+    def to_dataframe(self, variables=None):
+        """A pandas DataFrame of the series `variables` (a path or a list of paths; None:
+        those of time only), a column per component (:func:`.tables.to_dataframe`)."""
+        return to_dataframe(self, variables)
 
     def _series(self, group):
         return {k: getattr(_Group(self.file[group], len(self.time)), k)
@@ -213,7 +232,13 @@ class Results:
 
     @property
     def solver(self):
+        """{"iterations", "residual": (nt,)}."""
         return self._series("solver")
+
+    @property
+    def frame(self):
+        """{"position", "velocity": (nt, 3)} of the floating frame's origin."""
+        return self._series("frame")
 
     def close(self):
         self.file.close()
