@@ -8,10 +8,10 @@ import h5py
 import numpy as np
 import pytest
 
-from flexsat import Results, loads_model, simulate
+from flexsat import Results, load_model, loads_model, simulate
 from flexsat.results import UnknownName
 
-from helpers import flying_beam, section
+from helpers import EXAMPLES, flying_beam, section
 
 pytest.importorskip("xarray")
 pytest.importorskip("pandas")
@@ -230,6 +230,24 @@ def test_a_file_without_the_group_says_so(tmp_path):
         (beam,) = r.beams
         assert np.array_equal(ds[f"beams/{beam}/angular_velocity"].values,
                               r.beam(beam).angular_velocity)
+
+
+def test_a_static_run_is_labelled_by_its_load_factor(tmp_path):
+    """bend45 (12 load steps, a 45° arc of radius 100 in 8 elements): time is the load factor
+    (units "1"), 1/12 ... 1; s_bend sums the chords, 16 R sin(π/64) = 78.50828 m to round-off
+    (the arc R π/4 is 0.031537 m longer: R θ³/(24 n²) = 0.031541 m at leading order); the
+    settings as the model file gives them (steps 12, interpolation "incremental")."""
+    simulate(load_model(EXAMPLES / "bend45.toml"), output=tmp_path / "bend45.h5")
+    with Results(tmp_path / "bend45.h5") as r:
+        ds = r.to_xarray()
+        tip = r.to_dataframe("points/tip/position")
+    assert ds["time"].attrs["units"] == "1" and "load factor" in ds["time"].attrs["description"]
+    assert np.abs(ds["time"].values - np.arange(13) / 12).max() < 1e-15
+    s = ds["s_bend"].values
+    assert abs(s[-1] - 1600 * np.sin(np.pi / 64)) < 1e-12
+    assert 0 < 25 * np.pi - s[-1] < 100 * (np.pi / 4) ** 3 / (24 * 64)
+    assert ds.attrs["analysis.steps"] == 12 and ds.attrs["analysis.interpolation"] == "incremental"
+    assert np.array_equal(tip.values[-1], ds["points/tip/position"].values[-1])
 
 
 def test_without_xarray_the_message_names_the_extra(craft, monkeypatch):

@@ -166,7 +166,7 @@ def to_xarray(results):
     dynamic = results.attrs.get("analysis") == "dynamic"
     coords = {"time": ("time", results.time, {
         "units": "s" if dynamic else "1",
-        "description": "time" if dynamic else "load factor (static, modal: about a statics)"})}
+        "description": "time" if dynamic else "load factor (a static or modal analysis)"})}
     for name in results.beams:
         coords |= _beam_coords(file, name)
     labels = {}
