@@ -124,9 +124,9 @@ def test_libration_angle_and_reference(satellite_h5):
         line = fig.axes[0].lines[0]
         assert np.allclose(line.get_ydata(), np.degrees(lam))  # |λ| < 90°: nothing folded
         fig = plot.libration(r, reference=True)
-        assert len(fig.axes) == 2  # λ and eq. 5.4; their difference
+        assert len(fig.axes) == 2  # λ and eq. 18.4; their difference
         assert [h.get_label() for h in fig.axes[0].get_legend().legend_handles] == \
-            ["flexsat", "rigid rod, eq. 5.4"]
+            ["flexsat", "rigid body, eq. 18.4"]
         assert np.abs(fig.axes[1].lines[0].get_ydata()).max() < 0.01
 
 
@@ -335,3 +335,70 @@ def test_subprocess_bad_input(tmp_path):
                            "energy"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: ")
+
+
+def rod_libration(r, sigma=1.0):
+    """The seed's rigid-rod equation (18.1), λ̈ = −(3μ/(2|Z|³)) sin 2λ (times `sigma`),
+    integrated as libration_reference integrates (18.4), here independently of it."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    mu = 3.984e14
+    t, lam = orbit.libration_series(r)
+    Z, V = r.file["frame/position"][: len(t)], r.file["frame/velocity"][0]
+    x, v = r.beam(r.beams[0]).position[0], r.beam(r.beams[0]).velocity[0]
+    chord, rate = x[-1] - x[0], v[-1] - v[0]
+    y0 = [lam[0], np.cross(chord, rate)[2] / (chord @ chord) - np.linalg.norm(V)
+          / np.linalg.norm(Z[0])]
+    radius = CubicSpline(t, np.linalg.norm(Z, axis=1))
+    sol = solve_ivp(lambda s, y: [y[1], -1.5 * sigma * mu / radius(s) ** 3 * np.sin(2 * y[0])],
+                    (t[0], t[-1]), y0, rtol=1e-10, atol=1e-12, dense_output=True)
+    return t, lam, sol.sol(t)[0]
+
+
+def test_the_rod_reference_is_the_seeds(satellite_h5):
+    """For the seed's rod at 45° (100√2 m, rhoA = 1, rhoJ = 1e-2, 2e-2): σ = 1 − A/C of
+    (18.5), A = rhoJ3 L, C = L³/12 + rhoJ1 L, to 1e-14, φ0 = 0; the reference is (18.1)
+    with that σ (an independent integration of it: measured equal, 0.0°), 1.6e-4° from (18.1)
+    itself over these 600 s (measured 1.56e-4°), and the run follows it to 0.01° (measured
+    0.0021°)."""
+    with Results(satellite_h5) as r:
+        sigma, offset = orbit.pitch_inertia(r, "beam")
+        t, lam, rod = rod_libration(r)
+        _, scaled = rod_libration(r, sigma)[1:]
+        _, ref = orbit.libration_reference(r, t)
+    L = 100.0 * np.sqrt(2.0)
+    assert sigma == pytest.approx(1.0 - 2e-2 * L / (L**3 / 12 + 1e-2 * L), abs=1e-14)
+    assert abs(offset) < 1e-15
+    assert np.degrees(np.abs(ref - scaled)).max() < 1e-9
+    assert 1e-4 < np.degrees(np.abs(ref - rod)).max() < 2e-4
+    assert np.degrees(np.abs(lam - ref)).max() < 0.01
+
+
+@pytest.fixture(scope="module")
+def hub_h5(tmp_path_factory):
+    """examples/gravity-gradient: a 500 kg bus (200, 300, 400 kg m²) with a stiff 2 m boom on
+    a circular orbit, pitched by 0.1 rad, over two libration periods (13500 s)."""
+    out = tmp_path_factory.mktemp("hub") / "gravity-gradient.h5"
+    simulate(load_model(EXAMPLES / "gravity-gradient.toml"), output=out)
+    return out
+
+
+def test_the_reference_of_a_hub_with_a_boom(hub_h5):
+    """The reference is the pitch of the whole structure (18.4): σ = (B − A)/C of its inertia
+    about the centre of mass (bus, boom's rhoA and rhoJ), the boom's chord on the axis of A
+    (φ0 = 0); it follows the run to 0.1° (measured 0.00095° over two librations of 5.7°),
+    where the bare rod's (18.1) is 11.5° off."""
+    from flexsat.mesh import build_mesh
+    from flexsat.properties import mass_properties
+
+    inertia = mass_properties(build_mesh(load_model(EXAMPLES / "gravity-gradient.toml"))).inertia
+    with Results(hub_h5) as r:
+        sigma, offset = orbit.pitch_inertia(r, "antenna")
+        t, lam, rod = rod_libration(r)
+        _, ref = orbit.libration_reference(r, t)
+    assert sigma == pytest.approx((inertia[1, 1] - inertia[0, 0]) / inertia[2, 2], rel=1e-14)
+    assert sigma == pytest.approx(0.2548, abs=1e-4) and offset == 0.0
+    assert np.degrees(np.abs(lam).max()) == pytest.approx(5.73, abs=0.01)
+    assert np.degrees(np.abs(lam - ref)).max() < 0.1
+    assert np.degrees(np.abs(lam - rod)).max() > 10.0

@@ -332,8 +332,8 @@ def main(argv=None):
     p.add_argument("--modes", help="modes: comma-separated mode numbers (as in its table, "
                    "at most 4) whose shapes are drawn (default: the first 4 elastic modes)")
     p.add_argument("--reference", action="store_true", default=None,
-                   help="libration: also the rigid-rod libration equation (seed eq. 5.4) from "
-                   "the file's initial state, and the difference from it")
+                   help="libration: also the rigid-body pitch equation of the structure "
+                   "(theory (18.4)) from the file's initial state, and the difference from it")
     p.set_defaults(func=cmd_plot)
     p = sub.add_parser("info", help="what a results file holds, its status and solver "
                        "statistics")

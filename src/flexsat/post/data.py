@@ -10,6 +10,7 @@ import tomllib
 import numpy as np
 
 from ..errors import ModelError
+from ..results.settings import setting
 
 DEFAULT_SNAPSHOTS = 9  # written steps drawn when no times are given
 OBSERVERS = ("inertial", "floating")
@@ -97,13 +98,20 @@ def model_table(results):
 
 
 def model_name(results):
-    """The [model] name kept in the file ("" when it keeps none)."""
-    name = model_table(results).get("model", {}).get("name")
+    """The model's name kept in the file (/settings, else the model text; "" when it keeps
+    none)."""
+    name = setting(results.file, "", "name")
+    if name is None:
+        name = model_table(results).get("model", {}).get("name")
     return str(name) if name else ""
 
 
 def run_frame(results):
-    """The reference frame the run was solved in: "inertial", "floating" or None (unknown)."""
+    """The reference frame the run was solved in: "inertial", "floating" or None (unknown);
+    from /settings, for files without them from the model text."""
+    frame = setting(results.file, "analysis", "frame")
+    if frame in ("inertial", "floating"):
+        return "inertial" if setting(results.file, "analysis", "type") == "static" else frame
     data = model_table(results)
     if not data:
         return None
@@ -136,7 +144,11 @@ def observer_field(results, observer):
 
 
 def orbit_mu(results, kind):
-    """μ of the run's [orbit] (from the model text in the file); no [orbit] is an input error."""
+    """μ of the run's [orbit] (/settings, for files without them the model text); no [orbit]
+    is an input error."""
+    mu = setting(results.file, "orbit", "mu")
+    if isinstance(mu, float) and np.isfinite(mu) and mu > 0:
+        return mu
     orbit = model_table(results).get("orbit")
     if not isinstance(orbit, dict):
         fail(results, kind, f"the file's model has no [orbit], which {_user(kind)} needs "

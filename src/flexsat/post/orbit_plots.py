@@ -1,5 +1,5 @@
 """Plots of a satellite run (a run with an [orbit]): the libration angle λ(t), optionally
-against the rigid-rod libration equation, and the orbit of the far field with the beam drawn
+against the rigid-body pitch equation, and the orbit of the far field with the beam drawn
 along it."""
 
 import numpy as np
@@ -45,7 +45,7 @@ def _angle_axis(ax, values):
 
 def libration(results, reference=False):
     """λ(t) in degrees, folded into (−90°, 90°], of the file's first beam (a run with an
-    [orbit]). ``reference``: also the rigid-rod libration equation (seed eq. 5.4) from the
+    [orbit]). ``reference``: also the rigid-body pitch equation (theory (18.4)) from the
     file's initial state, and in a second panel flexsat's difference from it."""
     beam = beam_names(results, "libration")[0]
     t, lam = libration_series(results, beam)
@@ -63,12 +63,12 @@ def libration(results, reference=False):
         dense = np.linspace(t[0], t[-1], max(2000, 4 * len(t)))
         _, ref = libration_reference(results, dense, beam)
         top.plot(*break_wraps(dense, fold_degrees(np.degrees(ref))), color="black", lw=1.0,
-                 ls=(0, (5, 3)), label="rigid rod, eq. 5.4")
+                 ls=(0, (5, 3)), label="rigid body, eq. 18.4")
         _, ref_t = libration_reference(results, t, beam)
         diff = fold_degrees(np.degrees(lam - ref_t))
         bottom.plot(t, diff, color="tab:red", lw=1.2)
         bottom.axhline(0.0, color="0.5", lw=0.6)
-        bottom.set_ylabel("flexsat − eq. 5.4\n(deg)")
+        bottom.set_ylabel("flexsat − eq. 18.4\n(deg)")
         bottom.grid(True, alpha=0.3)
         top.legend(loc="upper right", fontsize="small", framealpha=0.9)
     _angle_axis(top, deg)

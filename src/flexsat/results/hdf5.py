@@ -150,6 +150,15 @@ def publish(path, build, copy=False):
         raise
 
 
+def repack(src, dst):
+    """Copy the open file `src` into the new file `dst`: its root attributes and every group
+    and dataset as they are (layout, filters, chunks), without the space of chunks that SWMR
+    appending left behind when it wrote them anew (it never reuses freed space)."""
+    set_attrs(dst, get_attrs(src))
+    for name in src:
+        src.copy(src[name], dst, name=name)
+
+
 def open_swmr(path):
     """Open a closed results file for appending, in SWMR mode from its first byte written."""
     flags = h5py.h5f.ACC_RDWR | h5py.h5f.ACC_SWMR_WRITE

@@ -14,6 +14,7 @@ import numpy as np
 from .checkpoint import create_checkpoint, fill, read_checkpoint, read_history, state_type
 from .hdf5 import (FORMAT, DamagedResults, create_constant, create_series, get_attrs,
                    open_results, publish, set_attrs)
+from .settings import read_settings, write_settings
 
 
 @dataclass
@@ -30,6 +31,7 @@ class Contents:
     checkpoint: tuple | None
     written: int  # the steps /time claims
     history: list  # the checkpoint history's entries within `steps`: (steps, time, record)
+    settings: dict  # /settings (:func:`read_settings`); {} if absent or damaged
 
 
 def time_prefix(time, due=None):
@@ -96,15 +98,21 @@ def scan(f, due=None):
         checkpoint, history = read_checkpoint(f, limit=steps), read_history(f, steps)
     except (OSError, RuntimeError, KeyError, ValueError):
         checkpoint, history = None, []
-    return Contents(steps, why, series, constants, attrs, checkpoint, written, history)
+    try:
+        found = read_settings(f)
+    except (OSError, RuntimeError, KeyError, ValueError, DamagedResults):
+        found = {}
+    return Contents(steps, why, series, constants, attrs, checkpoint, written, history, found)
 
 
-def rewrite(path, contents, steps, attrs, chunk):
-    """Publish `path` anew holding the first `steps` steps of `contents`, the root `attrs` and
-    its checkpoint (at or before step `steps`) with the history up to it."""
+def rewrite(path, contents, steps, attrs, chunk, settings=None):
+    """Publish `path` anew holding the first `steps` steps of `contents`, the root `attrs`,
+    `settings` (default: those of `contents`) and its checkpoint (at or before step `steps`)
+    with the history up to it."""
 
     def build(f):
         set_attrs(f, attrs)
+        write_settings(f, contents.settings if settings is None else settings)
         for name, value in contents.constants.items():
             create_constant(f, name, value)
         if steps:

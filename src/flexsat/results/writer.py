@@ -15,9 +15,10 @@ import numpy as np
 from .checkpoint import HISTORY, SLOTS, create_checkpoint, fill, seal, state_type
 from .continuation import ResumeError, continuation
 from .hdf5 import (FORMAT, FORMAT_VERSION, check_room, create_constant, create_series,
-                   open_results, open_swmr, publish, set_attrs)
+                   open_results, open_swmr, publish, repack, set_attrs)
 from .integrity import rewrite, scan
 from .lock import WriterLock
+from .settings import settings, write_settings
 
 BUFFER_BYTES = 2**26  # the two blocks in memory (one filled, one written) at most this large
 
@@ -80,6 +81,7 @@ class ResultsWriter:
                       "status": "running", "message": "", "quaternion_order": "xyzw",
                       "analysis": model.analysis.type,
                       "repositionings": 0}  # every attribute the end writes (hdf5.TEXT_ROOM)
+        self.settings = settings(model, mesh)  # /settings: the run's resolved values
         self.static = {f"beams/{name}/reference": mesh.X[nodes.slot_t]
                        for name, nodes in mesh.beams.items()}
         if resume and self._reopen(model, due):
@@ -115,7 +117,8 @@ class ResultsWriter:
         self.history_last = max((n for n, _, _ in contents.history if n <= steps), default=0)
         check_room(self.path, self.path.stat().st_size, copy=True)
         rewrite(self.path, contents, steps, contents.attrs | {
-            "status": "running", "message": "", "model": model.source or ""}, chunk)
+            "status": "running", "message": "", "model": model.source or ""}, chunk,
+                self.settings)
         self.file, self.count, self.chunk = open_swmr(self.path), steps, chunk
         self._open_datasets()
         self.slot = int(np.argmin(self.valid[()]))
@@ -125,6 +128,7 @@ class ResultsWriter:
     def _skeleton(self, f):
         """The root attributes and the datasets without a time axis."""
         set_attrs(f, self.attrs)
+        write_settings(f, self.settings)
         for key, value in self.static.items():
             create_constant(f, key, value)
 
@@ -326,8 +330,11 @@ class ResultsWriter:
 
     def _finish(self, final, build):
         """The final root attributes (and `build`), into a complete copy of the file
-        (attributes written in SWMR mode may be unreadable after a kill)."""
+        (attributes written in SWMR mode may be unreadable after a kill), repacked: without the
+        chunks that appending wrote anew (a block cut by `flush_seconds` mid-chunk)."""
         def complete(f):
+            with open_results(self.path) as src:
+                repack(src, f)
             set_attrs(f, final)
             if build is not None:
                 build(f)
@@ -342,7 +349,7 @@ class ResultsWriter:
             return  # left as a killed run leaves it: `flexsat recover` or --resume
         try:
             check_room(self.path, self.path.stat().st_size, copy=True)
-            publish(self.path, complete, copy=True)
+            publish(self.path, complete)
         except OSError:
             if self.broken is None:
                 raise
