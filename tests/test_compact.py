@@ -44,7 +44,7 @@ def write(path, rows, block_steps, flush_seconds, pace, monkeypatch):
     running = path.stat().st_size
     writer.close("complete", "")
     with h5py.File(path, "r") as f:
-        assert f["x"].chunks == (8, 40, 3)
+        assert f["x"].chunks == (block_steps, 40, 3)  # by the block, whatever the pace
         assert np.array_equal(f["x"][()], rows)
     return running, *stored_bytes(path)
 
@@ -53,13 +53,13 @@ def test_a_complete_file_holds_no_rewritten_chunk(tmp_path, monkeypatch):
     """A step every 1/8 s with flush_seconds = 1, whose first block sets the chunk to 8 steps,
     then a pace of 5 steps a second: most later blocks are cut by the timer mid-chunk, and
     appending writes those chunks twice. During the run that file held RUN bytes; complete, it
-    is as large as the same steps written in whole chunks of 8 (blocks of 8, no timer), to
-    0.1 % (measured: RUN = 615282 bytes, 1.60 times the complete file; the two complete
-    files 383973 and 383974 bytes, their datasets 362245 bytes each)."""
+    is as large as the same steps written in whole blocks of 256 with no timer, to 0.1 %
+    (measured: RUN = 615400 bytes, 1.67 times the complete file; the two complete files
+    367742 and 367745 bytes, their datasets 346053 bytes each)."""
     rows = np.random.default_rng(1).standard_normal((400, 40, 3))  # incompressible
     cut = write(tmp_path / "cut.h5", rows, 256, 1.0,
                 lambda k: k / 8 if k < 9 else 1.0 + (k - 8) / 5, monkeypatch)
-    whole = write(tmp_path / "whole.h5", rows, 8, 1000.0, lambda k: k / 8, monkeypatch)
+    whole = write(tmp_path / "whole.h5", rows, 256, 1000.0, lambda k: k / 8, monkeypatch)
     assert cut[0] > 1.5 * cut[2]  # the space the repack removes
     assert abs(cut[2] - whole[2]) <= 1e-3 * whole[2]
     assert cut[1] == whole[1]  # the same chunks

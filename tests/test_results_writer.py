@@ -157,7 +157,8 @@ def test_the_old_layout_is_read_and_resumed(tmp_path, reference):
 
 def test_the_time_trigger_and_the_chunk_length(tmp_path, monkeypatch):
     """A step every 1/8 s, flush_seconds = 1: the first write comes 1 s after the first step
-    and sets the chunk to the 8 steps a second; later blocks end at multiples of 8."""
+    and sets the chunk to the 8 steps a second; later blocks end at multiples of 8. The
+    complete file is repacked in chunks of the block (256 steps)."""
     model = loads_model(with_output(256, 1.0))
     clock = [0.0]
     monkeypatch.setattr(writer_module, "monotonic", lambda: clock[0])
@@ -168,9 +169,10 @@ def test_the_time_trigger_and_the_chunk_length(tmp_path, monkeypatch):
         writer.append({"time": k / 8, "x": np.full(3, k)}, {"s": np.array(float(k))})
         written.append(writer.count)
     assert written == [0] * 8 + [9] * 7 + [16] * 8 + [24] * 7
+    assert writer.file["x"].chunks == (8, 3) and writer.file["time"].chunks == (8,)
     writer.close("complete", "")
     with h5py.File(tmp_path / "m.h5", "r") as f:
-        assert f["x"].chunks == (8, 3) and f["time"].chunks == (8,)
+        assert f["x"].chunks == (256, 3) and f["time"].chunks == (256,)
         assert np.array_equal(f["x"][:, 0], np.arange(30))
         assert read_checkpoint(f)[1:] == (29 / 8, 30)
 

@@ -5,6 +5,7 @@ import tomllib
 import numpy as np
 
 from ..errors import printable
+from ..results.settings import setting
 
 
 def describe(file, path):
@@ -22,10 +23,12 @@ def describe(file, path):
         model = tomllib.loads(raw(attrs.get("model", ""))).get("model", {})
     except tomllib.TOMLDecodeError:
         model = {}
-    name, description = model.get("name"), model.get("description")
+    name, description = (setting(file, "", key) for key in ("name", "description"))
+    if name is None:  # a file of an earlier version, without /settings: the model text
+        name, description = model.get("name"), model.get("description")
     lines = [f"file       {path}"]
     lines.append("model      " + (text(name) if name else "(unknown: the file keeps no model "
-                                   "text)") + (f" — {text(description)}" if description else ""))
+                                   "name)") + (f" — {text(description)}" if description else ""))
     analysis = text(attrs.get("analysis", "unknown"))
     lines.append(f"analysis   {analysis}")
     message = text(attrs.get("message", ""))

@@ -150,13 +150,40 @@ def publish(path, build, copy=False):
         raise
 
 
-def repack(src, dst):
-    """Copy the open file `src` into the new file `dst`: its root attributes and every group
-    and dataset as they are (layout, filters, chunks), without the space of chunks that SWMR
-    appending left behind when it wrote them anew (it never reuses freed space)."""
+def repack(src, dst, chunk):
+    """Copy the open file `src` into the new file `dst`, written once from its first byte:
+    without the space of chunks that SWMR appending wrote anew (HDF5 never reuses it there),
+    and every time series chunked by `chunk` steps (:func:`create_series`), whatever the pace
+    of the run set; the rest copied as it is (layout, filters: the checkpoint's history keeps
+    an entry a chunk). Attributes as they are (text as fixed-length UTF-8)."""
     set_attrs(dst, get_attrs(src))
-    for name in src:
-        src.copy(src[name], dst, name=name)
+    _repack_group(src, dst, chunk)
+
+
+def _repack_group(src, dst, chunk):
+    for name, obj in src.items():
+        if isinstance(obj, h5py.Group):
+            group = dst.create_group(name)
+            set_attrs(group, get_attrs(obj))
+            _repack_group(obj, group, chunk)
+        elif obj.maxshape[:1] == (None,) and not obj.name.startswith("/checkpoint/"):
+            _copy_series(obj, dst, name, chunk)
+        else:
+            src.copy(obj, dst, name=name)
+
+
+def _copy_series(ds, dst, name, chunk):
+    """Time series `ds` into `dst` chunked by `chunk` steps, read and written in slices of
+    whole chunks of at most CHUNK_BYTES · 16 (the memory it takes)."""
+    row = max(1, ds.dtype.itemsize * int(np.prod(ds.shape[1:], dtype=np.int64)))
+    steps = max(1, min(chunk, CHUNK_BYTES // row))
+    out = dst.create_dataset(name, shape=ds.shape, dtype=ds.dtype, maxshape=ds.maxshape,
+                             chunks=(steps,) + ds.shape[1:], **FILTERS)
+    part = steps * max(1, 16 * CHUNK_BYTES // (steps * row))
+    for start in range(0, ds.shape[0], part):
+        out[start:start + part] = ds[start:start + part]
+    for key, value in ds.attrs.items():
+        out.attrs[key] = value
 
 
 def open_swmr(path):

@@ -16,15 +16,15 @@ ORBIT_KEYS = ("mu", "position", "velocity", "gravity", "far_field", "reposition"
 
 
 def settings(model, mesh):
-    """{group path: {attribute: value}} of the run: ``settings`` (model name, mass, centre of
-    mass and inertia about it in the reference, global axes), ``settings/analysis`` (every
-    [analysis] value after the defaults; unset ones left out) and, with an [orbit],
-    ``settings/orbit``."""
+    """{group path: {attribute: value}} of the run: ``settings`` (model name and description,
+    mass, centre of mass and inertia about it in the reference, global axes),
+    ``settings/analysis`` (every [analysis] value after the defaults; unset ones left out) and,
+    with an [orbit], ``settings/orbit``."""
     mass = mass_properties(mesh)
     a = model.analysis
     analysis = {f.name: getattr(a, f.name) for f in fields(a) if f.name != "given"}
-    tree = {GROUP: {"name": model.name, "mass": mass.mass, "centre_of_mass": mass.centre,
-                    "inertia": mass.inertia},
+    tree = {GROUP: {"name": model.name, "description": model.description or "",
+                    "mass": mass.mass, "centre_of_mass": mass.centre, "inertia": mass.inertia},
             f"{GROUP}/analysis": {k: v for k, v in analysis.items() if v is not None}}
     if model.orbit is not None:
         tree[f"{GROUP}/orbit"] = {k: model.orbit[k] for k in ORBIT_KEYS

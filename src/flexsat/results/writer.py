@@ -331,10 +331,11 @@ class ResultsWriter:
     def _finish(self, final, build):
         """The final root attributes (and `build`), into a complete copy of the file
         (attributes written in SWMR mode may be unreadable after a kill), repacked: without the
-        chunks that appending wrote anew (a block cut by `flush_seconds` mid-chunk)."""
+        chunks that appending wrote anew (a block cut by `flush_seconds` mid-chunk), the time
+        series chunked by `block_steps` (not the pace-set chunk of the run)."""
         def complete(f):
             with open_results(self.path) as src:
-                repack(src, f)
+                repack(src, f, self.block_steps)
             set_attrs(f, final)
             if build is not None:
                 build(f)
