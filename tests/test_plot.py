@@ -402,3 +402,42 @@ def test_the_reference_of_a_hub_with_a_boom(hub_h5):
     assert np.degrees(np.abs(lam).max()) == pytest.approx(5.73, abs=0.01)
     assert np.degrees(np.abs(lam - ref)).max() < 0.1
     assert np.degrees(np.abs(lam - rod)).max() > 10.0
+
+
+@pytest.fixture(scope="module")
+def tilted_hub_h5(tmp_path_factory):
+    """gravity-gradient with a boom of 100 kg (rhoA = 50) at 45° in the orbit plane: the
+    in-plane principal axes turn off e1, e2 and off the boom's chord."""
+    r, s = 0.5 / np.sqrt(2.0), 2.5 / np.sqrt(2.0)
+    text = (EXAMPLES / "gravity-gradient.toml").read_text() \
+        .replace("face = [0.5, 0.0, 0.0]", f"face = [{r!r}, {r!r}, 0.0]") \
+        .replace("tip = [2.5, 0.0, 0.0]", f"tip = [{s!r}, {s!r}, 0.0]") \
+        .replace("rhoA = 0.5", "rhoA = 50.0")
+    out = tmp_path_factory.mktemp("tilted") / "tilted.h5"
+    simulate(loads_model(text), output=out)
+    return text, out
+
+
+def test_the_reference_of_a_hub_with_a_tilted_boom(tilted_hub_h5):
+    """Principal axes off the chord (18.4): A about the in-plane principal axis at
+    α = ½ atan2(2 I12, I11 − I22) + 90° (32.8°) nearest the chord at 45°, φ0 = 45° − α
+    (12.2°), σ = (B − A)/C = 0.390; the reference follows the run to 0.1° over two librations
+    (measured 0.014°), where the bare rod's (18.1) is 100.9° off."""
+    from flexsat.mesh import build_mesh
+    from flexsat.properties import mass_properties
+
+    text, out = tilted_hub_h5
+    inertia = mass_properties(build_mesh(loads_model(text))).inertia
+    with Results(out) as r:
+        sigma, offset = orbit.pitch_inertia(r, "antenna")
+        t, lam, rod = rod_libration(r)
+        _, ref = orbit.libration_reference(r, t)
+    alpha = 0.5 * np.arctan2(2 * inertia[0, 1], inertia[0, 0] - inertia[1, 1]) + np.pi / 2
+    axis = np.array([np.cos(alpha), np.sin(alpha)])
+    A = axis @ inertia[:2, :2] @ axis
+    B = np.trace(inertia[:2, :2]) - A
+    assert offset == pytest.approx(np.pi / 4 - alpha, abs=1e-12)
+    assert np.degrees(offset) == pytest.approx(12.18, abs=0.01)
+    assert sigma == pytest.approx((B - A) / inertia[2, 2], rel=1e-12)
+    assert np.degrees(np.abs(lam - ref)).max() < 0.1
+    assert np.degrees(np.abs(lam - rod)).max() > 90.0

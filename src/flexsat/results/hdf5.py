@@ -18,6 +18,7 @@ FORMAT_VERSION = 1
 # gzip rather than lzf: every HDF5 reader has it; the byte shuffle makes floats compress
 FILTERS = {"compression": "gzip", "compression_opts": 1, "shuffle": True, "fletcher32": True}
 CHUNK_BYTES = 2**19  # a chunk at most this large (HDF5 caches chunks up to 1 MiB per dataset)
+REPACK_BYTES = 2**16  # a chunk this large compresses as well as a longer one: kept in a repack
 # A SWMR reader re-reads metadata whose checksum fails (a writer may be half-way through it),
 # sleeping twice as long each time: HDF5's default of 100 attempts never ends on a damaged
 # file. 24 attempts wait at most ~30 ms in all, far longer than a writer's flush of metadata.
@@ -153,9 +154,11 @@ def publish(path, build, copy=False):
 def repack(src, dst, chunk):
     """Copy the open file `src` into the new file `dst`, written once from its first byte:
     without the space of chunks that SWMR appending wrote anew (HDF5 never reuses it there),
-    and every time series chunked by `chunk` steps (:func:`create_series`), whatever the pace
-    of the run set; the rest copied as it is (layout, filters: the checkpoint's history keeps
-    an entry a chunk). Attributes as they are (text as fixed-length UTF-8)."""
+    and every time series whose chunks are shorter than `chunk` steps and REPACK_BYTES (a
+    slow start's pace set them) chunked anew by `chunk` (:func:`create_series`); the rest,
+    the bulk of a large file, copied as it is, chunk by chunk without recompressing (layout,
+    filters: the checkpoint's history keeps an entry a chunk). Attributes as they are (text as
+    fixed-length UTF-8)."""
     set_attrs(dst, get_attrs(src))
     _repack_group(src, dst, chunk)
 
@@ -166,10 +169,19 @@ def _repack_group(src, dst, chunk):
             group = dst.create_group(name)
             set_attrs(group, get_attrs(obj))
             _repack_group(obj, group, chunk)
-        elif obj.maxshape[:1] == (None,) and not obj.name.startswith("/checkpoint/"):
+        elif obj.maxshape[:1] == (None,) and not obj.name.startswith("/checkpoint/") \
+                and _short_chunks(obj, chunk):
             _copy_series(obj, dst, name, chunk)
         else:
             src.copy(obj, dst, name=name)
+
+
+def _short_chunks(ds, chunk):
+    """Whether the time series' chunks hold fewer than `chunk` steps (fewer for large steps,
+    as create_series sets them) and fewer than REPACK_BYTES."""
+    row = max(1, ds.dtype.itemsize * int(np.prod(ds.shape[1:], dtype=np.int64)))
+    steps = ds.chunks[0] if ds.chunks else 0
+    return steps < min(chunk, CHUNK_BYTES // row) and steps * row < REPACK_BYTES
 
 
 def _copy_series(ds, dst, name, chunk):

@@ -331,8 +331,8 @@ class ResultsWriter:
     def _finish(self, final, build):
         """The final root attributes (and `build`), into a complete copy of the file
         (attributes written in SWMR mode may be unreadable after a kill), repacked: without the
-        chunks that appending wrote anew (a block cut by `flush_seconds` mid-chunk), the time
-        series chunked by `block_steps` (not the pace-set chunk of the run)."""
+        chunks that appending wrote anew (a block cut by `flush_seconds` mid-chunk), short
+        chunks (a slow start set them) made `block_steps` long."""
         def complete(f):
             with open_results(self.path) as src:
                 repack(src, f, self.block_steps)
