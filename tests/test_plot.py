@@ -408,7 +408,7 @@ def test_the_reference_of_a_hub_with_a_boom(hub_h5):
 def tilted_hub_h5(tmp_path_factory):
     """gravity-gradient with a boom of 100 kg (rhoA = 50) at 45° in the orbit plane: the
     in-plane principal axes turn off e1, e2 and off the boom's chord."""
-    r, s = 0.5 / np.sqrt(2.0), 2.5 / np.sqrt(2.0)
+    r, s = float(0.5 / np.sqrt(2.0)), float(2.5 / np.sqrt(2.0))
     text = (EXAMPLES / "gravity-gradient.toml").read_text() \
         .replace("face = [0.5, 0.0, 0.0]", f"face = [{r!r}, {r!r}, 0.0]") \
         .replace("tip = [2.5, 0.0, 0.0]", f"tip = [{s!r}, {s!r}, 0.0]") \
