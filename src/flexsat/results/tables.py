@@ -9,6 +9,7 @@ import h5py
 import numpy as np
 
 from .hdf5 import DamagedResults
+from .settings import GROUP, read_settings
 
 # the labels of a dataset's last axis, by its length (strains and stresses: by their key)
 COMPONENT = ("component", ("x", "y", "z"))
@@ -115,21 +116,28 @@ def _model_text(attrs):
         return {}
 
 
-def _settings(attrs, text):
-    """The Dataset's attributes: the file's root attributes, the model's name and its resolved
-    [analysis] settings (defaults filled in), as `analysis.KEY`."""
+def _settings(file, attrs, text):
+    """The Dataset's attributes: the file's root attributes, the model's name and description
+    and its resolved [analysis] settings (defaults filled in) as `model.KEY` and
+    `analysis.KEY`, from the file's /settings (an older file: its model text read again)."""
     out = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in attrs.items()}
-    model = text.get("model", {})
-    out |= {f"model.{k}": v for k, v in model.items() if isinstance(v, (str, int, float))}
     try:
-        from ..model import loads_model
-        analysis = vars(loads_model(attrs.get("model", "")).analysis)
-    except Exception:  # a model the reader of today refuses: the settings as written
-        analysis = text.get("analysis", {})
+        tree = read_settings(file)
+    except (OSError, RuntimeError, ValueError, KeyError):
+        tree = {}
+    top, analysis = tree.get(GROUP, {}), tree.get(f"{GROUP}/analysis")
+    model = {k: top[k] for k in ("name", "description") if k in top} or text.get("model", {})
+    out |= {f"model.{k}": v for k, v in model.items() if isinstance(v, (str, int, float))}
+    if analysis is None:
+        try:
+            from ..model import loads_model
+            analysis = vars(loads_model(attrs.get("model", "")).analysis)
+        except Exception:  # a model the reader of today refuses: the settings as written
+            analysis = text.get("analysis", {})
     for key, value in analysis.items():
         if key == "given":
             continue
-        if isinstance(value, np.ndarray):
+        if isinstance(value, (np.ndarray, np.generic)):
             value = value.tolist()
         if isinstance(value, (str, int, float, list)) and not isinstance(value, bool):
             out[f"analysis.{key}"] = value
@@ -178,7 +186,7 @@ def to_xarray(results):
         variables[path] = (dims, values, {"units": units, "description": description})
         labels |= {d: LABELS[d] for d in dims if d in LABELS}
     coords |= {d: (d, list(v)) for d, v in labels.items()}
-    return xr.Dataset(variables, coords=coords, attrs=_settings(results.attrs, text))
+    return xr.Dataset(variables, coords=coords, attrs=_settings(file, results.attrs, text))
 
 
 def to_dataframe(results, variables=None):
