@@ -19,12 +19,15 @@ from flexsat import Results, loads_model, simulate
 from flexsat.cli import main
 from flexsat.post import plot
 from flexsat.post.animate import animate
+from flexsat.mesh import build_mesh
 from flexsat.post.bodies import body_series, spring_series
+from flexsat.post.data import beam_series
+from flexsat.post.magnify import magnified, rigid_motion
 from flexsat.post.shapes import BODY_COLOR
 from flexsat.post.vtk import export_vtk
 from flexsat.results.hdf5 import set_attrs
 
-from helpers import EXAMPLES
+from helpers import EXAMPLES, one_line_error
 
 meshio = pytest.importorskip("meshio")
 
@@ -186,3 +189,156 @@ def test_floating_observer_sees_the_body_with_its_boom(tmp_path):
     assert len(spokes) == 5
     np.testing.assert_allclose(spokes[-1][1], relative[-1][[0, 2]], atol=bound)
     print(f"floating: spoke end from the attached point, worst {worst:.1e} m")
+
+
+# --------------------------------------------------------------------------- magnified views
+def _rigid_copy(hub_h5, tmp_path):
+    """hub_h5 with every position and rotation replaced by one rigid motion of the reference,
+    x = a(t) + Q(t) X, Q a turn of up to 70° about a tilted axis: a stiff craft slewing."""
+    path = tmp_path / "rigid.h5"
+    shutil.copy(hub_h5, path)
+    with h5py.File(path, "r+") as f:
+        t = f["time"][()]
+        Q = Rotation.from_rotvec(np.outer(0.6 * t, [0.3, -0.2, 0.93]))
+        a = np.outer(t, [0.4, -1.0, 0.2])
+
+        def move(X):
+            return a[:, None, :] + np.stack([Q[k].apply(X) for k in range(len(t))])
+
+        for name in f["beams"]:
+            beam = f["beams"][name]
+            beam["position"][...] = move(beam["reference"][()])
+            beam["rotation"][...] = np.stack([(Q[k] * Rotation.from_quat(
+                beam["rotation"][0])).as_quat() for k in range(len(t))])
+        f["bodies/hub/position"][...] = move(np.zeros((1, 3)))[:, 0]
+        f["bodies/hub/rotation"][...] = Q.as_quat()
+        for p, X in (("T1", [10.5, 0, 0]), ("T2", [-10.5, 0, 0]), ("P1", [0.5, 0, 0]),
+                     ("P2", [-0.5, 0, 0])):
+            f[f"points/{p}/position"][...] = move(np.array([X], float))[:, 0]
+    return path
+
+
+def _views(path, **options):
+    """Beams, bodies, springs of the file as the view ``options`` draws them, and the true."""
+    with Results(path) as r:
+        true = (beam_series(r, "position", "x"), body_series(r, "position", "x"),
+                spring_series(r, "position", "x"))
+        motion = rigid_motion(r, "position", "x", **options)
+        return magnified(motion, r, *true), true, motion, [
+            r.beam(name).reference for name in r.beams]
+
+
+def test_magnify_one_and_a_rigid_motion_draw_the_true_shape(hub_h5, tmp_path):
+    """With F = 1 the magnified view is the true configuration: x + (F − 1)(x − x_rig) (16.39)
+    is x exactly (measured 0.0 m). For a stiff craft moving rigidly (positions rewritten as one
+    rigid motion, turned by up to 70°) the fit (16.36)-(16.38) finds that motion, so the view
+    is the true one for any F: worst 1.1e-12 m at F = 200 (F times the fit's round-off)."""
+    (beams, bodies, springs, _), true, _, _ = _views(hub_h5, magnify=1)
+    for b, x in zip(beams, true[0]):
+        np.testing.assert_array_equal(b, x)
+    np.testing.assert_array_equal(bodies[0].ends, true[1][0].ends)
+    np.testing.assert_array_equal(springs[0].ends, true[2][0].ends)
+    rigid = _rigid_copy(hub_h5, tmp_path)
+    for F in (0.5, 3.0, 200.0):
+        (beams, bodies, springs, _), true, motion, _ = _views(rigid, magnify=F)
+        worst = max(np.abs(b - x).max() for b, x in zip(beams, true[0]))
+        worst = max(worst, np.abs(bodies[0].ends - true[1][0].ends).max(),
+                    np.abs(bodies[0].centre - true[1][0].centre).max(),
+                    np.abs(springs[0].ends - true[2][0].ends).max())
+        assert worst < 1e-14 * F * 10.5, (F, worst)  # F (ε-multiples of the 10.5 m size)
+    print(f"rigid motion at F = 200: worst {worst:.1e} m")
+
+
+def test_magnified_deflection_is_F_times_the_true_one(hub_h5):
+    """Relative to the fit, the drawn deflection is F times the true one (to 8.9e-16 m of
+    deflections of 0.123 m at F = 40, measured); the fit's centre is the centre of mass, which
+    the mass-weighted deflection (16.39) leaves in place: Σ m u = 0 to 1e-15 of Σ m |u|."""
+    F = 40.0
+    (beams, _, _, _), true, motion, refs = _views(hub_h5, magnify=F)
+    worst, size = 0.0, 0.0
+    for X, b, x in zip(refs, beams, true[0]):
+        rigid = x - motion.deflection(X, x)
+        worst = max(worst, np.abs((b - rigid) - F * (x - rigid)).max())
+        size = max(size, np.abs(x - rigid).max())
+    assert size > 0.05 and worst < 1e-13 * F * size, (worst, size)
+    with Results(hub_h5) as r:
+        mesh = build_mesh(loads_model(r.attrs["model"]))
+        x = np.zeros((len(r.time), len(mesh.X), 3))
+        for name in r.beams:
+            x[:, mesh.beams[name].slot_t] = r.beam(name).position
+        x[:, mesh.bodies.slot_t[0]] = r.body("hub").position
+    u = x - (motion.centre[:, None, :] + np.einsum("kij,sj->ksi", motion.rotation,
+                                                   mesh.X - motion.origin))
+    m = mesh.lumped_mass
+    assert np.abs(np.einsum("s,ksi->ki", m, u)).max() < 1e-13 * (m @ np.abs(u).max(axis=(0, 2)))
+    print(f"F-scaling worst {worst:.1e} m of deflections up to {size:.3f} m")
+
+
+def test_relative_to_the_hub_puts_it_at_rest(hub_h5, tmp_path, capsys):
+    """--relative-to hub draws in the hub's frame (16.40): its centre at its reference place
+    exactly and its spokes' ends at the attached points' reference places at every step, to
+    3.3e-16 m at F = 1 and 8.3e-15 m at F = 25 (F times round-off), while the hub turns by
+    17.7°; the boom tips move (they bend); snapshots and export --vtk draw it so; bad values
+    are one line and exit 2."""
+    for F in (None, 25.0):
+        (beams, bodies, _, _), _, motion, refs = _views(hub_h5, relative_to="hub", magnify=F)
+        np.testing.assert_array_equal(bodies[0].centre, 0.0)
+        np.testing.assert_allclose(bodies[0].ends, np.broadcast_to(
+            [[0.5, 0, 0], [-0.5, 0, 0]], bodies[0].ends.shape), atol=1e-14)
+        assert np.abs(beams[0][:, -1] - beams[0][0, -1]).max() > 1e-3
+    with Results(hub_h5) as r:
+        fig = plot.snapshots(r, times="0,2", relative_to="hub", magnify=25)
+    spokes = [ln.get_xydata() for ln in fig.axes[0].lines if ln.get_linewidth() == 3.0
+              and len(ln.get_xydata()) == 2]
+    np.testing.assert_allclose(spokes[-1], [[0, 0], [-0.5, 0]], atol=1e-14)
+    assert "in the frame of body hub, deflection × 25" in fig.get_suptitle()
+    out = tmp_path / "vtk"
+    assert main(["export", str(hub_h5), "--vtk", str(out), "--relative-to", "hub", "--times",
+                 "2"]) == 0
+    rig = meshio.read(out / "hub_bodies_0020.vtu")
+    np.testing.assert_allclose(rig.points[:3], [[0, 0, 0], [0.5, 0, 0], [-0.5, 0, 0]],
+                               atol=1e-14)
+    h5 = str(hub_h5)
+    for args, words in ((["--magnify", "0"], ("--magnify", "positive")),
+                        (["--magnify", "-2"], ("--magnify", "positive")),
+                        (["--magnify", "nan"], ("--magnify",)),
+                        (["--magnify", "big"], ("--magnify", "not a number")),
+                        (["--relative-to", "rim"], ("--relative-to", "no body 'rim'", "hub"))):
+        assert main(["plot", h5, "snapshots", "-o", str(tmp_path / "s.png"), *args]) == 2
+        one_line_error(capsys, *words)
+        assert main(["animate", h5, "-o", str(tmp_path / "m.gif"), *args]) == 2
+        one_line_error(capsys, *words)
+        assert main(["export", h5, "--vtk", str(tmp_path / "bad"), *args]) == 2
+        one_line_error(capsys, *words)
+    assert main(["plot", h5, "energy", "--magnify", "2"]) == 2
+    one_line_error(capsys, "--magnify", "not an option of the energy plot")
+    assert not (tmp_path / "bad").exists() and not (tmp_path / "m.gif").exists()
+
+
+def test_vtk_magnified_points_and_true_data(hub_h5, tmp_path):
+    """export --vtk --magnify 30: the points are the magnified ones, x + (F − 1) deflection;
+    ``displacement`` stays the true x − X and ``deflection`` the true x − x_rig; field data
+    ``magnify`` = 30; the bodies' file draws the spokes by the same map; --every 7 of the 21
+    steps writes steps 0, 7, 14, 20 (the last always) and the .pvd lists exactly them."""
+    out = tmp_path / "vtk"
+    assert main(["export", str(hub_h5), "--vtk", str(out), "--magnify", "30", "--every",
+                 "7"]) == 0
+    (beams, bodies, _, _), true, motion, refs = _views(hub_h5, magnify=30)
+    with Results(hub_h5) as r:
+        reference = np.concatenate([r.beam(n).reference for n in r.beams])
+    entries = [(d.get("part"), d.get("file")) for d in
+               ET.parse(out / "hub.pvd").getroot().iter("DataSet")]
+    assert entries == [(part, f"hub_{'bodies_' if part == '1' else ''}{k:04d}.vtu")
+                       for k in (0, 7, 14, 20) for part in ("0", "1")]
+    assert sorted(p.name for p in out.iterdir()) == sorted([e[1] for e in entries] + ["hub.pvd"])
+    for k in (7, 20):
+        mesh = meshio.read(out / f"hub_{k:04d}.vtu")
+        x = np.concatenate([b[k] for b in true[0]])
+        np.testing.assert_array_equal(mesh.points, np.concatenate([b[k] for b in beams]))
+        np.testing.assert_array_equal(mesh.point_data["displacement"], x - reference)
+        np.testing.assert_allclose(mesh.points, x + 29.0 * mesh.point_data["deflection"],
+                                   atol=1e-13)
+        assert mesh.field_data["magnify"][0] == 30.0
+        rig = meshio.read(out / f"hub_bodies_{k:04d}.vtu")
+        np.testing.assert_allclose(rig.points[:3], np.vstack([bodies[0].centre[k],
+                                                              bodies[0].ends[k]]), atol=1e-13)

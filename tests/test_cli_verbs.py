@@ -293,3 +293,28 @@ def test_animate_mp4(flying_h5, tmp_path):
     assert main(["animate", str(flying_h5), "-o", str(movie), "--every", "10", "--dpi",
                  "50"]) == 0
     assert movie.stat().st_size > 0
+
+
+def test_export_every_and_times(flying_h5, tmp_path, capsys):
+    """--every 40 of the 151 steps writes steps 0, 40, 80, 120, 150 (the last always); --times
+    the nearest written steps (t = 0.1 apart: 2.96 -> step 30, 15 -> 150); the .pvd lists
+    exactly those files, at their times, and a new export removes the earlier one's other
+    files; both options, a time outside the run or --every 0 are one line and exit 2."""
+    out = tmp_path / "vtk"
+    with h5py.File(flying_h5) as f:
+        t = f["time"][()]
+    for args, chosen in ((["--every", "40"], [0, 40, 80, 120, 150]),
+                         (["--times", "2.96,15,0.04"], [0, 30, 150])):
+        assert main(["export", str(flying_h5), "--vtk", str(out), *args]) == 0
+        assert f"({len(chosen)} steps)" in capsys.readouterr().out
+        series = _pvd(out / "flying-beam-3d.pvd")
+        assert [s[1] for s in series] == [f"flying-beam-3d_{k:04d}.vtu" for k in chosen]
+        np.testing.assert_array_equal([s[0] for s in series], t[chosen])
+        assert sorted(p.name for p in out.glob("*.vtu")) == [s[1] for s in series]
+    for args, words in ((["--every", "2", "--times", "1"], ("--every", "--times")),
+                        (["--times", "15.2"], ("--times", "outside")),
+                        (["--times", "-1"], ("--times", "outside")),
+                        (["--every", "0"], ("--every", "positive"))):
+        assert main(["export", str(flying_h5), "--vtk", str(tmp_path / "bad"), *args]) == 2
+        one_line_error(capsys, *words)
+    assert not (tmp_path / "bad").exists()

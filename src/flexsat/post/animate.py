@@ -24,6 +24,7 @@ from ..errors import ModelError
 from .bodies import body_series, series_arrays, spring_series
 from .data import beam_series, fail, is_static, observer_field, steps
 from .figure import bounds, finish_space, parse_plane, project, space_axes, title, view_text
+from .magnify import magnified, rigid_motion
 from .modes import describe, mode_cycle, mode_index
 from .shapes import draw_rig, rig_lines
 
@@ -69,11 +70,13 @@ def _writer(suffix, fps):
     return animation.FFMpegWriter(fps=fps, codec="h264", extra_args=["-pix_fmt", "yuv420p"])
 
 
-def _written_steps(results, field, every, max_frames):
+def _written_steps(results, field, every, max_frames, motion=None):
     """The beams at the written steps (n, k, 3) each, the steps drawn, their labels, the
-    initial shape, the title's subject and the bodies and springs."""
+    initial shape, the title's subject and the bodies and springs, drawn as ``motion`` says
+    (:mod:`.magnify`; None: as they are)."""
     beams = beam_series(results, field, "animate")
     rig = body_series(results, field, "animate"), spring_series(results, field, "animate")
+    beams, *rig, _ = magnified(motion, results, beams, *rig)
     n = steps(results, *beams, *series_arrays(*rig))
     drawn = frame_steps(n, None if every is None else int(every), max_frames)
     t = results.time[:n]
@@ -81,7 +84,8 @@ def _written_steps(results, field, every, max_frames):
     decimals = int(np.clip(np.ceil(-np.log10(gaps.min()) - 1e-6), 0, 12)) if len(gaps) else 3
     symbol = "λ" if is_static(results) else "t"
     labels = [f"{symbol} = {t[k]:.{decimals}f}   step {k}/{n - 1}" for k in drawn]
-    return [b[:n] for b in beams], drawn, labels, [b[0] for b in beams], "deformed shape", rig
+    what = "deformed shape" + (f", {motion.text()}" if motion else "")
+    return [b[:n] for b in beams], drawn, labels, [b[0] for b in beams], what, rig
 
 
 def _mode_period(results, field, mode, every):
@@ -108,12 +112,14 @@ def _move_rig(artists, rig, axes):
 
 
 def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, every=None,
-            dpi=100, max_frames=MAX_FRAMES, mode=None):
+            dpi=100, max_frames=MAX_FRAMES, mode=None, magnify=None, relative_to=None):
     """Write the animation of ``results`` to ``output`` (.gif or .mp4); returns the number of
     frames. ``plane``: "12", "23", "13" or "3d"; ``observer``: "inertial" or "floating";
     ``every``: draw every n-th written step (default: all, at most ``max_frames``); ``mode``:
     instead of the written steps, mode ``mode`` of a modal analysis (from 1, as the modes plot
-    numbers them) over one period, in PERIOD_FRAMES frames."""
+    numbers them) over one period, in PERIOD_FRAMES frames; ``magnify``, ``relative_to``: the
+    deflection drawn F times from the structure's rigid fit or in a body's frame
+    (:mod:`.magnify`)."""
     suffix = _check_output(output)
     if fps is None:
         fps = DEFAULT_FPS
@@ -126,9 +132,13 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
              f"{DPI_RANGE[1]:g} dots per inch")
     axes = parse_plane(results, plane)
     field = observer_field(results, observer)
+    if mode is not None and (magnify is not None or relative_to is not None):
+        fail(results, "--magnify" if magnify is not None else "--relative-to", "draws the "
+             "written steps; with --mode the movie draws the mode's own scaled shape")
     beams, drawn, labels, ghost, what, (bodies, springs) = (
-        _written_steps(results, field, every, max_frames) if mode is None
-        else _mode_period(results, field, mode, every))
+        _written_steps(results, field, every, max_frames,
+                       rigid_motion(results, field, "animate", magnify, relative_to))
+        if mode is None else _mode_period(results, field, mode, every))
     shapes = [project(b, axes) for b in beams]  # (n, k, 2 or 3) each
     rigs = {k: rig_lines(bodies, springs, k, axes) for k in drawn} if bodies or springs else {}
     lo, hi = bounds(shapes + [x for rig in rigs.values() for lines in rig for x in lines])

@@ -39,12 +39,17 @@ OPTIONS = {
     "energy": (),
     "momentum": (),
     "trajectory": ("plane", "observer", "points"),
-    "snapshots": ("times", "plane", "observer", "trace"),
+    "snapshots": ("times", "plane", "observer", "trace", "magnify", "relative_to"),
     "iterations": (),
     "libration": ("reference",),
     "orbit": ("times",),
     "modes": ("plane", "modes"),
 }
+
+
+def _flag(option):
+    """The command-line flag of an option: ``relative_to`` -> ``--relative-to``."""
+    return "--" + option.replace("_", "-")
 
 
 def plot(results, kind, **options):
@@ -53,8 +58,8 @@ def plot(results, kind, **options):
         fail(results, "KIND", f"unknown plot kind {kind!r}; choose one of {', '.join(KINDS)}")
     for key, value in options.items():
         if value is not None and key not in OPTIONS[kind]:
-            fail(results, f"--{key}", f"is not an option of the {kind} plot"
-                 + (f" (it takes {', '.join('--' + o for o in OPTIONS[kind])})"
+            fail(results, _flag(key), f"is not an option of the {kind} plot"
+                 + (f" (it takes {', '.join(_flag(o) for o in OPTIONS[kind])})"
                     if OPTIONS[kind] else ""))
     return KINDS[kind](results, **{k: v for k, v in options.items() if v is not None})
 

@@ -11,6 +11,7 @@ from .data import (beam_series, dataset, fail, is_static, nearest_steps, observe
 from .figure import (COLORS, bounds, finish_space, fmt, parse_plane, project, space_axes,
                      title, view_text)
 from .labels import annotate_times
+from .magnify import magnified, rigid_motion
 
 
 def trajectory(results, plane="12", observer="inertial", points=None):
@@ -39,7 +40,8 @@ def trajectory(results, plane="12", observer="inertial", points=None):
     return fig
 
 
-def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
+def snapshots(results, times=None, plane="12", observer="inertial", trace=None, magnify=None,
+              relative_to=None):
     """The deformed beams, the rigid bodies and the springs (all of the file's) at the written
     steps nearest to ``times``.
 
@@ -48,6 +50,8 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
     ``trace``: point names whose whole path is drawn too (the seed's trace of the upper end).
     Shapes go from light to dark with time; each is annotated with its time. A body is a
     square at its centre and a spoke to each attached point, a spring a thin dashed line.
+    ``magnify``: F, the deflection from the structure's rigid fit drawn F times (or from body
+    ``relative_to``'s motion, in its frame; :mod:`.magnify`).
     """
     axes = parse_plane(results, plane)
     field = observer_field(results, observer)
@@ -56,6 +60,8 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
               for name in (point_names(results, trace, "--trace") if trace else ())}
     bodies, springs = body_series(results, field, "snapshots"), spring_series(results, field,
                                                                               "snapshots")
+    motion = rigid_motion(results, field, "snapshots", magnify, relative_to)
+    beams, bodies, springs, traces = magnified(motion, results, beams, bodies, springs, traces)
     n = steps(results, *beams, *traces.values(), *series_arrays(bodies, springs))
     drawn = nearest_steps(results, times, n)
     t = results.time[:n]
@@ -76,7 +82,8 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None):
             ax.plot(*xy.T, color=cmap(shade), lw=2.0, solid_capstyle="round", zorder=2)
     for (centres, arms, ties), shade in zip(rigs, shades):
         draw_rig(ax, centres, arms, ties, shade)
-    what = view_text(axes, observer) + (", λ = load factor" if is_static(results) else "")
+    what = view_text(axes, observer) + (", λ = load factor" if is_static(results) else "") \
+        + (f"\n{motion.text()}" if motion else "")
     if traces:
         ax.plot([], [], color="0.45", lw=0.9, ls=(0, (4, 2)),
                 label="trace of " + ", ".join(traces))

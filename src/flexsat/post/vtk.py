@@ -26,6 +26,10 @@ point data for ParaView's glyphs, and a line per spring between its two points. 
 lists it as part 1 of each step, beside the beams' part 0 (ParaView reads both as one
 multiblock dataset).
 
+``every`` or ``times`` export some of the written steps (:func:`selected_steps`); ``magnify``
+and ``relative_to`` write the points as the magnified views draw them (:mod:`.magnify`), the
+true ``displacement`` kept and the true ``deflection`` from the rigid motion added.
+
 A modal analysis's file gets, besides its steps, one ``.vtu`` per mode and a ``.pvd`` of the
 modes (:func:`export_modes`): the base state with the mode shape as point data, for ParaView's
 Warp By Vector.
@@ -42,7 +46,8 @@ from scipy.spatial.transform import Rotation
 from ..errors import ModelError
 from ..results.modes import EIGENVALUES
 from .bodies import body_series, series_arrays, spring_series
-from .data import beam_names, fail, steps
+from .data import beam_names, fail, nearest_steps, steps
+from .magnify import magnified, rigid_motion
 from .modes import base_state, file_modes, shape_scale
 
 VTK_VERTEX, VTK_LINE = 1, 3
@@ -133,8 +138,9 @@ class _Beams:
         self.arrays = arrays
         self.nodes = [len(arrays[name]["reference"]) for name in self.names]
 
-    def step(self, k):
-        """Point and cell arrays of written step ``k``."""
+    def step(self, k, motion=None):
+        """Point and cell arrays of written step ``k``; with a :class:`RigidMotion`, the points
+        as it draws them and its true ``deflection`` as point data."""
         points, point_data, cell_data = [], {}, {}
 
         def add(table, key, value):
@@ -143,8 +149,10 @@ class _Beams:
         for name in self.names:
             a = self.arrays[name]
             x, ref = a["position"][k], a["reference"]
-            points.append(x)
+            points.append(x if motion is None else motion.draw(ref, x, k))
             add(point_data, "displacement", x - ref)
+            if motion is not None:
+                add(point_data, "deflection", motion.deflection(ref, x, k))
             for key in ("velocity", "angular_velocity"):
                 if key in self.optional:
                     add(point_data, key, a[key][k])
@@ -175,9 +183,10 @@ class _Rig:
     spring), ``index`` (of the body or spring in the file's order), ``tension`` and
     ``length`` (a spring's; NaN on a body's cells)."""
 
-    def __init__(self, results):
-        self.bodies = body_series(results, "position", "--vtk")
-        self.springs = spring_series(results, "position", "--vtk")
+    def __init__(self, results, motion=None):
+        self.bodies, self.springs = magnified(
+            motion, results, [], body_series(results, "position", "--vtk"),
+            spring_series(results, "position", "--vtk"))[1:3]
         arrays = series_arrays(self.bodies, self.springs)
         self.steps = steps(results, *arrays) if arrays else len(results.time)
         centres, spokes, ties, first = [], [], [], 0
@@ -276,31 +285,53 @@ def _write_series(directory, pvd, files, stale):
     return directory / pvd, count
 
 
-def export_vtk(results, directory, ascii=False, stem=None):
-    """Write one ``.vtu`` per written step of ``results`` and a ``.pvd`` series into
-    ``directory`` (created if missing); returns (path of the .pvd, number of steps).
+def selected_steps(results, n, every=None, times=None):
+    """The written steps exported (of the first ``n``): all, every ``every``-th (the last
+    always), or the nearest to each of ``times``; one of the two at most."""
+    if every is not None and times is not None:
+        fail(results, "--every", "and --times both choose the steps: give one of them")
+    if times is not None:
+        return nearest_steps(results, times, n)
+    if every is None:
+        return list(range(n))
+    if isinstance(every, bool) or not float(every).is_integer() or every < 1:
+        fail(results, "--every", f"{every!r} is not a positive whole number")
+    return sorted(set(range(0, n, int(every))) | {n - 1})
 
-    Files are named ``STEM_NNNN.vtu`` and ``STEM.pvd``, STEM the results file's stem unless
-    given; step files of an earlier export of STEM that the new series does not list are
-    removed. ``ascii``: ASCII data arrays instead of inline base64 binary. A file with rigid
-    bodies or springs gets ``STEM_bodies_NNNN.vtu`` beside, part 1 of each step in the .pvd
-    (:class:`_Rig`)."""
-    beams, rig = _Beams(results), _Rig(results)
+
+def export_vtk(results, directory, ascii=False, stem=None, every=None, times=None,
+               magnify=None, relative_to=None):
+    """Write one ``.vtu`` per written step of ``results`` (or of those :func:`selected_steps`
+    picks by ``every`` or ``times``) and a ``.pvd`` series of them into ``directory`` (created
+    if missing); returns (path of the .pvd, number of steps written).
+
+    Files are named ``STEM_NNNN.vtu`` (NNNN the written step) and ``STEM.pvd``, STEM the
+    results file's stem unless given; step files of an earlier export of STEM that the new
+    series does not list are removed. ``ascii``: ASCII data arrays instead of inline base64
+    binary. A file with rigid bodies or springs gets ``STEM_bodies_NNNN.vtu`` beside, part 1 of
+    each step in the .pvd (:class:`_Rig`). ``magnify``, ``relative_to``: the points drawn as
+    the magnified view draws them (:mod:`.magnify`), the true ``displacement`` kept and the
+    true ``deflection`` from the rigid motion added as point data, F as field data
+    ``magnify``."""
+    motion = rigid_motion(results, "position", "--vtk", magnify, relative_to)
+    beams, rig = _Beams(results), _Rig(results, motion)
     stem = stem or Path(str(results.file.filename)).stem
     conn, owner = _cells(beams.nodes)
-    n = min(beams.steps, rig.steps)
+    n = min(beams.steps, rig.steps, len(motion.centre) if motion else beams.steps)
     width = max(4, len(str(n - 1)))
+    fields = {"magnify": motion.factor} if motion else {}
+    chosen = selected_steps(results, n, every, times)
 
     def files():
-        for k in range(n):
-            points, point_data, cell_data = beams.step(k)
+        for k in chosen:
+            points, point_data, cell_data = beams.step(k, motion)
             t = float(results.time[k])
             yield t, 0, f"{stem}_{k:0{width}d}.vtu", _vtu(
                 points, [(VTK_LINE, conn)], point_data, cell_data | {"beam": owner},
-                {"TimeValue": t}, not ascii)
+                {"TimeValue": t} | fields, not ascii)
             if rig:
                 yield t, 1, f"{stem}_bodies_{k:0{width}d}.vtu", _vtu(
-                    *rig.step(k), {"TimeValue": t}, not ascii, vectors="t1")
+                    *rig.step(k), {"TimeValue": t} | fields, not ascii, vectors="t1")
 
     return _write_series(directory, f"{stem}.pvd", files(),
                          re.escape(stem) + r"_(bodies_)?[0-9]{4,}\.vtu")
