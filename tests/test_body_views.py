@@ -291,7 +291,8 @@ def test_relative_to_the_hub_puts_it_at_rest(hub_h5, tmp_path, capsys):
     spokes = [ln.get_xydata() for ln in fig.axes[0].lines if ln.get_linewidth() == 3.0
               and len(ln.get_xydata()) == 2]
     np.testing.assert_allclose(spokes[-1], [[0, 0], [-0.5, 0]], atol=1e-14)
-    assert "in the frame of body hub, deflection × 25" in fig.get_suptitle()
+    assert "in the frame of body hub\ndeflection × 25 from the motion of body hub" in \
+        fig.get_suptitle()
     out = tmp_path / "vtk"
     assert main(["export", str(hub_h5), "--vtk", str(out), "--relative-to", "hub", "--times",
                  "2"]) == 0

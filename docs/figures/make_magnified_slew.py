@@ -6,12 +6,14 @@ Runs the example with dt = 0.01 s and every step written (4001 written steps), t
 
 - ``flexsat export --vtk`` of all steps and with ``--every 40``: file count and total size;
 - ``flexsat animate --magnify 200 --every 20``: ``slew-manoeuvre_magnified.gif`` here;
+- ``flexsat plot snapshots --relative-to hub --magnify 100``: ``slew-manoeuvre_hub_frame.png``
+  here, the booms in the hub's frame;
 - ``flexsat export --vtk --magnify 200 --times 0,10,20,30,40`` and a Matplotlib figure drawn from
   those .vtu files (read with meshio): ``slew-manoeuvre_magnified_vtu.png`` here, the
   magnified booms (the points of the .vtu) over the true ones (points − (F − 1) deflection).
 
 Prints the numbers of the gallery page. Usage: ``python docs/figures/make_magnified_slew.py``
-(about 2 minutes).
+(about a minute).
 """
 
 import tempfile
@@ -95,6 +97,9 @@ def main():
         assert flexsat(["animate", str(h5), "-o", str(gif), "--magnify", f"{F:g}", "--every",
                         "20", "--dpi", "60", "--fps", "10"]) == 0
         print(f"GIF {gif.stat().st_size / 1e6:.2f} MB")
+        hub = HERE / f"{NAME}_hub_frame.png"
+        assert flexsat(["plot", str(h5), "snapshots", "--relative-to", "hub", "--magnify",
+                        "100", "--times", TIMES, "-o", str(hub)]) == 0
         vtk = Path(tmp) / "magnified"
         assert flexsat(["export", str(h5), "--vtk", str(vtk), "--magnify", f"{F:g}",
                         "--times", TIMES]) == 0

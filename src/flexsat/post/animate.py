@@ -84,7 +84,7 @@ def _written_steps(results, field, every, max_frames, motion=None):
     decimals = int(np.clip(np.ceil(-np.log10(gaps.min()) - 1e-6), 0, 12)) if len(gaps) else 3
     symbol = "λ" if is_static(results) else "t"
     labels = [f"{symbol} = {t[k]:.{decimals}f}   step {k}/{n - 1}" for k in drawn]
-    what = "deformed shape" + (f", {motion.text()}" if motion else "")
+    what = "deformed shape" + (f", {motion.text()}" if motion and motion.text() else "")
     return [b[:n] for b in beams], drawn, labels, [b[0] for b in beams], what, rig
 
 
@@ -152,7 +152,9 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
     lines = [ax.plot(*s[drawn[0]].T, color="tab:blue", lw=2.2, solid_capstyle="round",
                      zorder=2)[0] for s in shapes]
     moving = draw_rig(ax, *rigs[drawn[0]], 0.85) if rigs else ([], [], [])
-    finish_space(fig, ax, axes, lo, hi, title(results, f"{what}\n" + view_text(axes, observer)))
+    body = str(relative_to).strip() if mode is None and relative_to is not None else None
+    finish_space(fig, ax, axes, lo, hi, title(results, f"{what}\n"
+                                              + view_text(axes, observer, body)))
     if axes is None:  # 3d: the axes' corner may lie outside the cropped figure
         label = fig.text(0.01, 0.01, "", ha="left", va="bottom", fontsize="small",
                          family="monospace")

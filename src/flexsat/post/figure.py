@@ -27,11 +27,12 @@ def parse_plane(results, plane):
     fail(results, "--plane", f"unknown plane {plane!r}; choose one of {', '.join(PLANES)}, 3d")
 
 
-def view_text(axes, observer):
-    """How a shape is seen, for a title: the projection (or perspective) and the observer."""
+def view_text(axes, observer, body=None):
+    """How a shape is seen, for a title: the projection (or perspective) and the observer (or
+    the body whose frame the view rides in)."""
     view = "perspective view" if axes is None else \
         f"projection on ({AXIS_NAMES[axes[0]]}, {AXIS_NAMES[axes[1]]})"
-    return f"{view}, {observer} observer"
+    return f"{view}, " + (f"in the frame of body {body}" if body else f"{observer} observer")
 
 
 def title(results, what):

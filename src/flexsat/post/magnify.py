@@ -58,11 +58,11 @@ class RigidMotion:
         return X + self.factor * u
 
     def text(self):
-        """How the view is drawn, for a title."""
-        scale = f"deflection × {self.factor:g}" if self.factor != 1.0 else ""
+        """How the view is magnified, for a title ("" for a body's frame at F = 1)."""
+        scale = f"deflection × {self.factor:g}"
         if self.body is None:
             return f"{scale} from the structure's rigid fit"
-        return f"in the frame of body {self.body}" + (f", {scale}" if scale else "")
+        return f"{scale} from the motion of body {self.body}" if self.factor != 1.0 else ""
 
 
 def rigid_fit(m, X, x, bodies=()):

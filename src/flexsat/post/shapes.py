@@ -82,8 +82,9 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None, 
             ax.plot(*xy.T, color=cmap(shade), lw=2.0, solid_capstyle="round", zorder=2)
     for (centres, arms, ties), shade in zip(rigs, shades):
         draw_rig(ax, centres, arms, ties, shade)
-    what = view_text(axes, observer) + (", λ = load factor" if is_static(results) else "") \
-        + (f"\n{motion.text()}" if motion else "")
+    what = view_text(axes, observer, motion and motion.body) \
+        + (", λ = load factor" if is_static(results) else "") \
+        + (f"\n{motion.text()}" if motion and motion.text() else "")
     if traces:
         ax.plot([], [], color="0.45", lw=0.9, ls=(0, (4, 2)),
                 label="trace of " + ", ".join(traces))
