@@ -70,9 +70,9 @@ def cmd_sweep(args):
 @contextmanager
 def _cluster(scheduler, workers, quiet):
     """A client of the given scheduler, or of a local cluster of `workers` processes."""
-    import logging
+    from distributed import Client
 
-    from distributed import Client, LocalCluster
+    from .sweeps import local_cluster
 
     with ExitStack() as stack:
         if scheduler is not None:
@@ -81,9 +81,7 @@ def _cluster(scheduler, workers, quiet):
             except OSError as exc:
                 raise ModelError("--scheduler", f"cannot reach {scheduler}: {exc}") from None
         else:
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=":0", silence_logs=logging.ERROR))
+            cluster = stack.enter_context(local_cluster(workers))
             client = stack.enter_context(Client(cluster))
         if not quiet and client.dashboard_link:
             print(f"dashboard: {client.dashboard_link}", file=sys.stderr)

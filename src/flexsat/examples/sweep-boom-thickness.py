@@ -48,10 +48,9 @@ METRICS = {"slew_deg": slew_deg, "residual_tip_mm": residual_tip_mm}
 
 
 def main(out="sweep-boom-thickness", figure="sweep-boom-thickness.png", workers=2):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=":0") as cluster, Client(cluster) as client:
+    with flexsat.sweeps.local_cluster(workers) as cluster, Client(cluster) as client:
         frame = flexsat.sweep(MODEL, PARAMETERS, client=client, output=out, metrics=METRICS)
         check = flexsat.sweeps.convergence(MODEL, PARAMETERS, METRICS, output=out,
                                            client=client)

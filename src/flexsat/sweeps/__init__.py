@@ -11,6 +11,13 @@ from .worker import run_case
 
 SUMMARY = "summary.csv"
 RETRIES = 2  # a case whose worker died is run again (resumed) this many times
+# a local cluster's housekeeping at a slower pace: its event-loop ticks, memory and system
+# monitors and the sampling profiler woke up every 10-500 ms in each of its servers and took
+# cores from the cases (a case is seconds to hours of compiled work, not milliseconds)
+QUIET_CLUSTER = {"distributed.worker.profile.enabled": False,
+                 "distributed.admin.tick.interval": "1s",
+                 "distributed.admin.system-monitor.interval": "5s",
+                 "distributed.worker.memory.monitor-interval": "1s"}
 
 
 def sweep(base, parameters, client=None, output="sweep", metrics=None, workers=None,
@@ -78,6 +85,21 @@ def _run(todo, out, metrics, client, workers, progress):
     return _summary(todo, rows, out)
 
 
+def local_cluster(workers):
+    """A Dask cluster on this machine for sweeps: `workers` processes of one thread each (a
+    case is one compiled, single-threaded solve), the dashboard on a free port, and its
+    housekeeping slowed down (QUIET_CLUSTER; the profiler of the workers' Python stacks off:
+    a case spends its time in compiled kernels it cannot see)."""
+    import logging
+
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(QUIET_CLUSTER):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", silence_logs=logging.ERROR)
+
+
 def _base_text(base):
     if isinstance(base, Model):
         if not base.source:
@@ -101,14 +123,11 @@ def _write_if_changed(path, text):
 
 def _run_all(todo, out, metrics, client, workers, progress):
     """{case index: row}, as the cases finish on the cluster."""
-    import logging
-
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     own = client is None
     if own:
-        cluster = LocalCluster(n_workers=workers or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=":0", silence_logs=logging.ERROR)
+        cluster = local_cluster(workers or 1)
         client = Client(cluster)
     try:
         futures = {client.submit(run_case, str(out / f"{c.stem}.toml"),
@@ -165,5 +184,5 @@ def _previous_walls(path):
         return {}
 
 
-__all__ = ["Case", "cases", "check_cases", "convergence", "grid", "halved", "run_case",
-           "set_key", "sweep"]
+__all__ = ["Case", "cases", "check_cases", "convergence", "grid", "halved", "local_cluster",
+           "run_case", "set_key", "sweep"]
