@@ -53,11 +53,17 @@ def hub_h5(tmp_path_factory):
     return out
 
 
+HUB_AXIS = np.sqrt((400.0 + 400.0 + 300.0) / (2 * 500.0))  # the hub's radius of gyration
+
+
 def _positions(path):
-    """The hub's and the spring's points in the results file: {name: (nt, 3)}."""
+    """The hub's and the spring's points in the results file: {name: (nt, 3)}, and the hub's
+    axes as drawn, ℓ R_C (nt, 3, 3), ℓ its radius of gyration √(tr J / 2m) = 1.049 m."""
     with Results(path) as r:
+        q = r.body("hub").quaternion
         return {p: r.point(p).position for p in ("P1", "P2", "T1", "T2")} | {
-            "hub": r.body("hub").position, "q": r.body("hub").quaternion,
+            "hub": r.body("hub").position, "q": q,
+            "axes": HUB_AXIS * Rotation.from_quat(q).as_matrix(),
             "force": r.spring("tie").force, "length": r.spring("tie").length}
 
 
@@ -104,7 +110,8 @@ def test_vtk_draws_the_hub_and_the_spring(hub_h5, tmp_path, capsys):
 
 def test_snapshots_draw_the_hub_and_the_spring(hub_h5, tmp_path):
     """The snapshots plot draws, at each drawn step, the hub's centre, a spoke from it to P1
-    and to P2 (their drawn ends equal the points' positions to 1e-14 m) and the spring from T1
+    and to P2 (their drawn ends equal the points' positions to 1e-14 m), the hub's axes t1, t2,
+    t3 (ℓ R_C e_i from its centre, ℓ its radius of gyration, to 1e-14 m) and the spring from T1
     to T2, in the bodies' orange and the springs' dashed green; the PNG holds orange pixels."""
     data = _positions(hub_h5)
     with Results(hub_h5) as r:
@@ -121,7 +128,15 @@ def test_snapshots_draw_the_hub_and_the_spring(hub_h5, tmp_path):
             np.testing.assert_allclose(spoke[1], data[p][k][:2], atol=1e-14)
         np.testing.assert_array_equal(dashed[j], [data["T1"][k][:2], data["T2"][k][:2]])
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert labels == ["body: hub\n(centre, spokes)", "spring: tie"]
+    assert labels == ["body: hub\n(centre, spokes, axes)", "t1 of the body", "t2", "t3",
+                      "spring: tie"]
+    triads = [ln.get_xydata() for ln in ax.lines if ln.get_linewidth() == 1.5 and len(
+        ln.get_xydata()) == 2]
+    assert len(triads) == 3 * 3  # t1, t2, t3 at each drawn step, from the hub's centre
+    for j, k in enumerate((0, 10, 20)):
+        for i, axis in enumerate(triads[3 * j: 3 * j + 3]):
+            np.testing.assert_allclose(axis[0], data["hub"][k][:2], atol=1e-15)
+            np.testing.assert_allclose(axis[1] - axis[0], data["axes"][k][:2, i], atol=1e-14)
     png = tmp_path / "hub.png"
     plot.save(fig, png)
     with Image.open(png) as im:
@@ -130,7 +145,7 @@ def test_snapshots_draw_the_hub_and_the_spring(hub_h5, tmp_path):
     assert np.count_nonzero(np.abs(rgb - orange).max(axis=2) < 8) > 20
     with Results(hub_h5) as r:  # and in perspective
         fig = plot.snapshots(r, times="2", plane="3d")
-    assert sum(len(ln.get_data_3d()[0]) == 2 for ln in fig.axes[0].lines) == 3
+    assert sum(len(ln.get_data_3d()[0]) == 2 for ln in fig.axes[0].lines) == 3 + 3
 
 
 def test_animate_moves_the_hub(hub_h5, tmp_path):
@@ -150,7 +165,8 @@ def test_animate_moves_the_hub(hub_h5, tmp_path):
 
 def test_a_file_without_model_text_draws_the_centres_only(hub_h5, tmp_path):
     """Without the model text (a model built in Python without one) nothing says what the hub
-    holds or what the spring joins: the views draw the hub's centre only, as documented."""
+    holds, what it weighs or what the spring joins: the views draw the hub's centre and its
+    axes (1 m long) only, as documented."""
     bare = tmp_path / "bare.h5"
     shutil.copy(hub_h5, bare)
     with h5py.File(bare, "r+") as f:
@@ -160,7 +176,10 @@ def test_a_file_without_model_text_draws_the_centres_only(hub_h5, tmp_path):
         assert hub.ends.shape == (21, 0, 3) and spring_series(r, "position", "snapshots") == []
         fig = plot.snapshots(r, times="0,2")
         export_vtk(r, tmp_path / "vtk")
-    assert not [ln for ln in fig.axes[0].lines if len(ln.get_xydata()) == 2]
+    segments = [ln for ln in fig.axes[0].lines if len(ln.get_xydata()) == 2]
+    assert len(segments) == 2 * 3 and all(ln.get_linewidth() == 1.5 for ln in segments)
+    for ln in segments:
+        assert np.linalg.norm(np.diff(ln.get_xydata(), axis=0)) <= 1.0 + 1e-12
     mesh = meshio.read(tmp_path / "vtk" / "bare_bodies_0020.vtu")
     assert [c.type for c in mesh.cells] == ["vertex"] and len(mesh.points) == 1
 

@@ -119,8 +119,9 @@ def _mode_period(results, field, mode, every):
 
 def _move_rig(artists, rig, axes):
     """Put the bodies' and springs' artists (from :func:`draw_rig`) at one frame's lines."""
-    (marks, spokes, ties), (centres, arms, lines) = artists, rig
-    for artist, xy in zip(list(marks) + spokes + ties, [centres] * len(marks) + arms + lines):
+    (marks, spokes, frames, ties), (centres, arms, triads, lines) = artists, rig
+    for artist, xy in zip(list(marks) + spokes + frames + ties,
+                          [centres] * len(marks) + arms + triads + lines):
         if axes is None:
             artist.set_data_3d(*xy.T)
         else:
@@ -167,7 +168,7 @@ def animate(results, output, plane="12", observer="inertial", fps=DEFAULT_FPS, e
         ax.plot(*project(g, axes).T, color="0.75", lw=1.2, ls=(0, (4, 2)), zorder=1)
     lines = [ax.plot(*s[drawn[0]].T, color="tab:blue", lw=2.2, solid_capstyle="round",
                      zorder=2)[0] for s in shapes]
-    moving = draw_rig(ax, *rigs[drawn[0]], 0.85) if rigs else ([], [], [])
+    moving = draw_rig(ax, *rigs[drawn[0]], 0.85) if rigs else ([], [], [], [])
     body = str(relative_to).strip() if mode is None and relative_to is not None else None
     finish_space(fig, ax, axes, lo, hi, title(results, f"{what}\n"
                                               + view_text(axes, observer, body)))

@@ -1,10 +1,11 @@
 """The rigid bodies and the springs of a results file as lines in space, for every view: a body
-is its centre and a spoke to each attached point, carried by the body's recorded position and
-rotation (theory (13.10)); a spring is the line between its two points.
+is its centre, a spoke to each attached point and its axes t1, t2, t3 (as long as its radius
+of gyration), carried by the body's recorded position and rotation (theory (13.10)); a spring
+is the line between its two points.
 
-What a body holds and what a spring joins come from the model text that the file keeps; a file
-without it (a model built in Python without a text) draws the bodies' centres only and no
-springs.
+What a body holds and weighs and what a spring joins come from the model text that the file
+keeps; a file without it (a model built in Python without a text) draws the bodies' centres
+and axes (1 m long) only, and no springs.
 """
 
 from dataclasses import dataclass
@@ -17,13 +18,15 @@ from .data import dataset, model_table
 
 @dataclass
 class Body:
-    """A body's series: centre (n, 3), spoke ends (n, p, 3), rotation (n, 4) x y z w."""
+    """A body's series: centre (n, 3), spoke ends (n, p, 3), rotation (n, 4) x y z w, and the
+    ends of its axes x_C + ℓ R_C e_i (n, 3, 3), ℓ its radius of gyration."""
 
     name: str
     centre: np.ndarray
     ends: np.ndarray
     rotation: np.ndarray
     attach: list
+    axes: np.ndarray
 
 
 @dataclass
@@ -52,6 +55,19 @@ def attachments(results):
     return out
 
 
+def axis_lengths(results):
+    """{body name: ℓ}, the length its axes are drawn with: its radius of gyration about its
+    centre, √(tr J / 2m) (1 m where the model text does not give mass and inertia)."""
+    out = {}
+    for body in model_table(results).get("bodies", []):
+        try:
+            J, m = np.asarray(body["inertia"], float), float(body["mass"])
+            out[str(body["name"])] = float(np.sqrt(np.trace(J) / (2.0 * m)))
+        except (KeyError, TypeError, ValueError):
+            continue
+    return out
+
+
 def spring_points(results):
     """{spring name: [A, B]} of the springs that the file's model text describes (default
     names spring1, spring2, ... in file order, as the model check gives them)."""
@@ -74,7 +90,7 @@ def _origin(results, field, kind):
 def body_series(results, field, kind):
     """The file's bodies (:class:`Body`, in the file's order): x_C and x_C + R_C r0 (13.10) at
     every step, seen as ``field`` ("position" or "relative_position") shows the beams."""
-    offsets, out = attachments(results), []
+    offsets, lengths, out = attachments(results), axis_lengths(results), []
     for name in results.bodies:
         x = dataset(results, f"bodies/{name}/position", kind)
         q = dataset(results, f"bodies/{name}/rotation", kind)
@@ -84,7 +100,8 @@ def body_series(results, field, kind):
         attach, r0 = offsets.get(name, ([], np.empty((0, 3))))
         R = Rotation.from_quat(q[:n]).as_matrix() if n else np.empty((0, 3, 3))
         ends = centre[:, None, :] + np.einsum("kij,pj->kpi", R, r0)  # x_C + R_C r0 (13.10)
-        out.append(Body(name, centre, ends, q[:n], attach))
+        axes = centre[:, None, :] + lengths.get(name, 1.0) * np.swapaxes(R, 1, 2)  # R_C e_i
+        out.append(Body(name, centre, ends, q[:n], attach, axes))
     return out
 
 
@@ -107,6 +124,12 @@ def spring_series(results, field, kind):
 def series_arrays(bodies, springs):
     """Every array of ``bodies`` and ``springs`` with a time axis (to count the steps held)."""
     return [a for b in bodies for a in (b.centre, b.ends)] + [s.ends for s in springs]
+
+
+def triad(body, k):
+    """Body ``body``'s axes at step ``k``: (3, 2, 3), centre to the end of t1, t2, t3."""
+    ends = body.axes[k]
+    return np.stack([np.broadcast_to(body.centre[k], ends.shape), ends], axis=1)
 
 
 def spokes(body, k):

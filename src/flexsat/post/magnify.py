@@ -191,8 +191,10 @@ def magnified(motion, results, beams, bodies, springs, traces=None):
     for b in bodies:
         X_C = centres[b.name]
         X_P = X_C + reach.get(b.name, ([], np.empty((0, 3))))[1]
+        X_A = X_C + np.linalg.norm(b.axes[0, 0] - b.centre[0]) * np.eye(3)  # the axes' ends
         out_bodies.append(replace(b, centre=motion.draw(X_C[None], b.centre[:n, None])[:, 0],
-                                  ends=motion.draw(X_P, b.ends[:n]), rotation=b.rotation[:n]))
+                                  ends=motion.draw(X_P, b.ends[:n]), rotation=b.rotation[:n],
+                                  axes=motion.draw(X_A, b.axes[:n])))
     joined = spring_points(results)
     out_springs = [replace(s, ends=motion.draw(np.array([refs[p] for p in joined[s.name]]),
                                                s.ends[:n]), force=s.force[:n],

@@ -5,7 +5,7 @@ the floating observer."""
 import numpy as np
 from matplotlib import colormaps
 
-from .bodies import body_series, series_arrays, spokes, spring_series
+from .bodies import body_series, series_arrays, spokes, spring_series, triad
 from .data import (beam_series, dataset, fail, is_static, nearest_steps, observer_field,
                    point_names, steps, time_label)
 from .figure import (COLORS, bounds, finish_space, fmt, parse_plane, project, space_axes,
@@ -80,8 +80,8 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None, 
     for shape, shade in zip(shapes, shades):
         for xy in shape:
             ax.plot(*xy.T, color=cmap(shade), lw=2.0, solid_capstyle="round", zorder=2)
-    for (centres, arms, ties), shade in zip(rigs, shades):
-        draw_rig(ax, centres, arms, ties, shade)
+    for (centres, arms, triads, ties), shade in zip(rigs, shades):
+        draw_rig(ax, centres, arms, triads, ties, shade)
     what = view_text(axes, observer, motion and motion.body) \
         + (", λ = load factor" if is_static(results) else "") \
         + (f"\n{motion.text()}" if motion and motion.text() else "")
@@ -91,7 +91,7 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None, 
     rig_legend(ax, bodies, springs)
     frame = finish_space(fig, ax, axes, lo, hi, title(results, f"deformed shapes\n{what}"),
                          legend=legend)
-    labelled = [shape + rig[1] + rig[2] for shape, rig in zip(shapes, rigs)]
+    labelled = [shape + rig[1] + rig[2] + rig[3] for shape, rig in zip(shapes, rigs)]
     annotate_times(ax, labelled, [t[k] for k in drawn], shades, cmap,
                    "λ" if is_static(results) else "t", obstacles=list(traces.values()),
                    frame=frame)
@@ -99,27 +99,31 @@ def snapshots(results, times=None, plane="12", observer="inertial", trace=None, 
 
 
 BODY_COLOR, SPRING_COLOR = "Oranges", "Greens"  # colormaps, light to dark with time as the beams
+AXIS_COLORS = ("crimson", "olivedrab", "mediumblue")  # a body's t1, t2, t3
 
 
 def rig_lines(bodies, springs, k, axes):
-    """The bodies and springs at step ``k``, projected: centres (b, 2 or 3), the spokes and the
-    spring lines as lists of (2, 2 or 3) segments."""
+    """The bodies and springs at step ``k``, projected: centres (b, 2 or 3), the spokes, the
+    bodies' axes (t1, t2, t3 of each) and the spring lines as lists of (2, 2 or 3) segments."""
     centres = np.array([project(b.centre[k], axes) for b in bodies]).reshape(
         len(bodies), 3 if axes is None else 2)
     arms = [project(seg, axes) for b in bodies for seg in spokes(b, k)]
-    return centres, arms, [project(s.ends[k], axes) for s in springs]
+    triads = [project(seg, axes) for b in bodies for seg in triad(b, k)]
+    return centres, arms, triads, [project(s.ends[k], axes) for s in springs]
 
 
-def draw_rig(ax, centres, arms, ties, shade):
+def draw_rig(ax, centres, arms, triads, ties, shade):
     """Draw one step's bodies and springs (from :func:`rig_lines`) in their styles; returns the
-    artists (centres, spokes, springs) for an animation to move."""
+    artists (centres, spokes, axes, springs) for an animation to move."""
     body, spring = colormaps[BODY_COLOR](shade), colormaps[SPRING_COLOR](shade)
     marks = ax.plot(*centres.T, "s", color=body, ms=6, zorder=3) if len(centres) else []
     lines = [ax.plot(*seg.T, color=body, lw=3.0, solid_capstyle="round", zorder=3)[0]
              for seg in arms]
+    axes = [ax.plot(*seg.T, color=AXIS_COLORS[i % 3], lw=1.5, zorder=3.2)[0]
+            for i, seg in enumerate(triads)]
     ties = [ax.plot(*seg.T, color=spring, lw=1.2, ls=(0, (3, 1.5)), zorder=1.8)[0]
             for seg in ties]
-    return marks, lines, ties
+    return marks, lines, axes, ties
 
 
 def rig_legend(ax, bodies, springs):
@@ -127,7 +131,10 @@ def rig_legend(ax, bodies, springs):
     if bodies:
         ax.plot([], [], "s-", color=colormaps[BODY_COLOR](0.9), lw=3.0, ms=6,
                 label="bod" + ("ies: " if len(bodies) > 1 else "y: ")
-                + ", ".join(b.name for b in bodies) + "\n(centre, spokes)")
+                + ", ".join(b.name for b in bodies) + "\n(centre, spokes, axes)")
+        for i, color in enumerate(AXIS_COLORS):
+            ax.plot([], [], color=color, lw=1.5, label=f"t{i + 1}" + (" of the body" if i == 0
+                                                                       else ""))
     if springs:
         ax.plot([], [], color=colormaps[SPRING_COLOR](0.9), lw=1.2, ls=(0, (3, 1.5)),
                 label="spring" + ("s: " if len(springs) > 1 else ": ")
