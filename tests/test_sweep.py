@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 import pandas
+import psutil
 import pytest
 from distributed import Client, LocalCluster
 
@@ -112,10 +113,10 @@ def test_an_invalid_case_is_named_before_anything_runs(tmp_path, capsys):
 
 
 def test_a_worker_killed_mid_case_costs_a_retry_not_the_case(tmp_path):
-    """Two workers; one is SIGKILLed while its case is being written: the case runs again on
-    a worker (resumed from its file's checkpoint), every case completes, and the killed case's
-    file equals its serial run bitwise."""
-    base = write_base(tmp_path, t_end=2.0, **{"dt = 0.1": "dt = 0.01"})
+    """Two workers; one is SIGKILLed while its case is being written (a case's file holds
+    steps and says "running"): the case runs again on a worker (resumed from its file's
+    checkpoint), every case completes, and every file equals its serial run bitwise."""
+    base = write_base(tmp_path, t_end=60.0, **{"dt = 0.1": "dt = 0.01"})  # 6000 steps a case
     out = tmp_path / "out"
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster, Client(cluster) as c:
@@ -124,24 +125,34 @@ def test_a_worker_killed_mid_case_costs_a_retry_not_the_case(tmp_path):
         thread = threading.Thread(target=lambda: done.setdefault("frame", flexsat.sweep(
             base, {"sections.beam.GJ": [400.0, 500.0, 600.0]}, client=c, output=out)))
         thread.start()
-        victim = None
-        deadline = time.monotonic() + 120
+        victim, deadline = None, time.monotonic() + 120
         while victim is None and time.monotonic() < deadline:
-            for worker, tasks in c.processing().items():
-                if tasks:
-                    victim = worker
-            time.sleep(0.5)
-        assert victim is not None
-        time.sleep(1.5)  # into the case: some of its steps are on disk
+            busy = [w for w, tasks in c.processing().items() if tasks]
+            if busy and any(_written(path) for path in out.glob("case-*.h5")):
+                victim = busy[0]
+            time.sleep(0.05)
+        assert victim is not None, "no case was seen being written"
         pid = c.run(os.getpid, workers=[victim])[victim]
+        assert c.processing()[victim], "the victim must be in the middle of a case"
         os.kill(pid, signal.SIGKILL)
         thread.join(timeout=300)
-        with pytest.raises(ProcessLookupError):
-            os.kill(pid, 0)  # that worker is gone
+        try:  # that worker is gone (or a zombie its nanny has not reaped yet)
+            assert psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            pass
     frame = done["frame"]
     assert (frame["status"] == "complete").all(), frame
     for stem in frame["file"].str.removesuffix(".h5"):
         same_as_serial(tmp_path, out, stem)
+
+
+def _written(path):
+    """Whether the results file `path` is being written and holds steps already."""
+    try:
+        with open_results(path) as f:
+            return f.attrs["status"] == b"running" and len(f["time"]) > 0
+    except (OSError, KeyError):
+        return False
 
 
 def test_a_scheduler_and_two_workers_as_processes(tmp_path):
