@@ -331,3 +331,9 @@ def stiffness_and_mass(sys, t):
     _, values, _ = sys.assemble(t)
     mass = sys.equations.operator(sys.state, t, "mass")
     return sys.matrix(values).toarray(), mass.toarray()
+
+
+def dynamic(dt, t_end, integrator="newmark", tolerance=1e-12):
+    """The [analysis] lines of a dynamic run with this scheme and Newton tolerance."""
+    return (f'type = "dynamic"\nt_end = {t_end}\ndt = {dt}\nintegrator = "{integrator}"\n'
+            f"tolerance = {tolerance}\n")

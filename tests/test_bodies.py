@@ -14,8 +14,8 @@ from scipy.integrate import solve_ivp
 from flexsat import Simulation, load_model, loads_model, simulate
 from flexsat.rotations import quat_exp, quat_mul, quat_to_matrix
 
-from helpers import fd_tangent, history, random_step, randomize, rel_err, section, series, \
-    system, tangent, term_tangents
+from helpers import dynamic, fd_tangent, history, random_step, randomize, rel_err, section, \
+    series, system, tangent, term_tangents
 
 # the gallery's figure script reads the slew: the example's test
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "figures"))
@@ -59,10 +59,6 @@ attach = ["P1", "P2"]
 {analysis}
 """
 
-
-def dynamic(dt, t_end, integrator, tolerance=1e-12):
-    return (f'type = "dynamic"\nt_end = {t_end}\ndt = {dt}\nintegrator = "{integrator}"\n'
-            f"tolerance = {tolerance}\n")
 
 
 @pytest.mark.parametrize("analysis", [

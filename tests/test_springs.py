@@ -8,7 +8,7 @@ import pytest
 
 from flexsat import loads_model
 
-from helpers import history, random_state, rel_err, section, series, system, term_tangents
+from helpers import dynamic, history, random_state, rel_err, section, series, system, term_tangents
 
 M1, M2 = 2.0, 3.0  # the concentrated masses
 ROD = 1e-4  # mass of each of the short stiff rods that carry them (rhoA 1e-3, length 0.1)
@@ -68,10 +68,6 @@ def reduced_mass():
     m1, m2 = M1 + ROD, M2 + ROD
     return m1 * m2 / (m1 + m2)
 
-
-def dynamic(dt, t_end, integrator="newmark", tolerance=1e-12):
-    return (f'type = "dynamic"\nt_end = {t_end}\ndt = {dt}\nintegrator = "{integrator}"\n'
-            f"tolerance = {tolerance}\n")
 
 
 def oscillation(dt, periods=3.0, integrator="newmark", damping=0.0):

@@ -11,7 +11,7 @@ from flexsat import loads_model
 from flexsat.properties import mass_properties
 from flexsat.rotations import quat_exp, quat_mul
 
-from helpers import history, random_step, rel_err, section, series, system, term_tangents
+from helpers import dynamic, history, random_step, rel_err, section, series, system, term_tangents
 
 HUB = np.array([2.0, 1.5, 1.0])  # the hub mass' principal inertias
 STIFF = section(EA=1e8, GA=1e8, EI=1e6, GJ=1e6, rhoA=1e-3, rhoJ=1e-6)
@@ -56,10 +56,6 @@ inertia = {J}
 {analysis}
 """
 
-
-def dynamic(dt, t_end, integrator, tolerance=1e-12):
-    return (f'type = "dynamic"\nt_end = {t_end}\ndt = {dt}\nintegrator = "{integrator}"\n'
-            f"tolerance = {tolerance}\n")
 
 
 def wheel(axis=(0.0, 0.0, 1.0), speed=0.0, torque=None, name="w", at="hub"):

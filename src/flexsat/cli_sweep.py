@@ -33,7 +33,7 @@ def add_parser(sub):
 def cmd_sweep(args):
     import os
 
-    from .sweeps import check_cases, convergence, sweep
+    from .sweeps import check_cases, convergence, run_cases
     from .sweeps.spec import read_sweep
 
     spec = read_sweep(args.sweep)
@@ -45,14 +45,13 @@ def cmd_sweep(args):
                          "whose change at dt/2 is reported")
     out = Path(args.output) if args.output else Path(args.sweep).with_suffix("")
     try:  # every case checked before a cluster starts: the errors name the sweep file
-        check_cases(spec.model, spec.parameters)
+        todo = check_cases(spec.model, spec.parameters)
     except ModelError as exc:
         exc.file = exc.file or args.sweep
         raise
     with _cluster(args.scheduler, args.workers or os.cpu_count() or 1, args.quiet) as client:
         bar = _Bar(args.quiet)
-        frame = sweep(spec.model, spec.parameters, client=client, output=out,
-                      metrics=spec.metrics, progress=bar)
+        frame = run_cases(todo, out, spec.metrics, client, progress=bar)
         bar.close()
         failed = int((frame["status"] != "complete").sum())
         if not args.quiet:

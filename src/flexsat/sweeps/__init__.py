@@ -29,8 +29,7 @@ def sweep(base, parameters, client=None, output="sweep", metrics=None, workers=N
 
     `metrics` ({name: f(Results) -> float}) are evaluated on the workers for every complete
     case, one column each. `progress(done, total, row)` is called as cases finish."""
-    todo = check_cases(base, parameters)
-    return _run(todo, Path(output), metrics, client, workers, progress)
+    return run_cases(check_cases(base, parameters), output, metrics, client, workers, progress)
 
 
 def check_cases(base, parameters):
@@ -49,9 +48,9 @@ def convergence(base, parameters, metrics, output="sweep", select=None, client=N
 
     todo = check_cases(base, parameters)
     chosen = [c for c in todo if select is None or c.index in set(select)]
-    coarse = _run(chosen, Path(output), metrics, client, workers, progress)
-    fine = _run([halved(c) for c in chosen], Path(output) / "dt-half", metrics, client,
-                workers, progress)
+    coarse = run_cases(chosen, output, metrics, client, workers, progress)
+    fine = run_cases([halved(c) for c in chosen], Path(output) / "dt-half", metrics, client,
+                     workers, progress)
     rows = []
     for (_, a), (_, b) in zip(coarse.iterrows(), fine.iterrows()):
         for name in metrics:
@@ -76,8 +75,10 @@ def halved(case):
     return Case(case.index, case.values, tomli_w.dumps(document))
 
 
-def _run(todo, out, metrics, client, workers, progress):
-    """Write the cases' model files (where changed), run them, and return their summary."""
+def run_cases(todo, output="sweep", metrics=None, client=None, workers=None, progress=None):
+    """Run the checked cases `todo` (:func:`check_cases`) as :func:`sweep` does: their model
+    files written (where changed), run on the cluster, and their summary returned."""
+    out = Path(output)
     out.mkdir(parents=True, exist_ok=True)
     for case in todo:
         _write_if_changed(out / f"{case.stem}.toml", case.text)
@@ -185,4 +186,4 @@ def _previous_walls(path):
 
 
 __all__ = ["Case", "cases", "check_cases", "convergence", "grid", "halved", "local_cluster",
-           "run_case", "set_key", "sweep"]
+           "run_case", "run_cases", "set_key", "sweep"]
